@@ -1,90 +1,98 @@
-# One OBJECT library per module; dependencies point down only
-# (signal/plot -> io -> core). A third-party library is linked PRIVATE to exactly one module,
-# so its headers are visible there and nowhere else.
+# One OBJECT library per module. Dependencies point down only:
+#
+#   calib -> dynamics -> model -> contact -> io -> core;  dynamics -> signal -> io;  plot -> core
+#
+# and the build enforces it: every module sees only its own public header and the public
+# headers of the modules it links (each header is staged, as a symbolic link, into an include
+# folder of its own module), so an upward #include fails to compile. A module that lends
+# private declarations to the modules above it (the core's internal helpers, the io module's
+# YAML document tree, the model's assembled matrices) stages them into a second folder that
+# only modules linking it see; none of them is installed. A third-party library is linked
+# PRIVATE to exactly one module, so its headers are visible there and nowhere else.
 
+set(pw_stage ${CMAKE_CURRENT_BINARY_DIR}/staged)
+
+# pw_module(<target> <folder> HEADERS <public headers> INTERNAL <private shared headers>
+#           DEPS <modules below>)
 function(pw_module name dir)
+  cmake_parse_arguments(M "" "" "HEADERS;INTERNAL;DEPS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.c)
   add_library(${name} OBJECT ${srcs})
-  target_include_directories(${name}
-    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/core ${CMAKE_CURRENT_SOURCE_DIR}/${dir})
+  file(MAKE_DIRECTORY ${pw_stage}/${name}/polywear)
+  foreach(h ${M_HEADERS})
+    file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/include/polywear/${h}
+         ${pw_stage}/${name}/polywear/${h} SYMBOLIC)
+  endforeach()
+  target_include_directories(${name} PUBLIC ${pw_stage}/${name}
+                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${dir})
+  if(M_INTERNAL)
+    file(MAKE_DIRECTORY ${pw_stage}/${name}-internal)
+    foreach(h ${M_INTERNAL})
+      file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${h}
+           ${pw_stage}/${name}-internal/${h} SYMBOLIC)
+    endforeach()
+    target_include_directories(${name} PUBLIC ${pw_stage}/${name}-internal)
+  endif()
+  if(M_DEPS)
+    target_link_libraries(${name} PUBLIC ${M_DEPS})
+  endif()
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
-pw_module(pw_core core)
+pkg_check_modules(LAPACKE REQUIRED IMPORTED_TARGET lapacke)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+find_path(SUNDIALS_INCLUDE_DIR NAMES arkode/arkode_erkstep.h REQUIRED)
+find_library(SUNDIALS_ARKODE_LIBRARY NAMES sundials_arkode REQUIRED)
+find_library(SUNDIALS_CVODE_LIBRARY NAMES sundials_cvode REQUIRED)
+find_library(SUNDIALS_NVECSERIAL_LIBRARY NAMES sundials_nvecserial REQUIRED)
+set(pw_sundials_libs ${SUNDIALS_ARKODE_LIBRARY} ${SUNDIALS_CVODE_LIBRARY}
+    ${SUNDIALS_NVECSERIAL_LIBRARY})
 
-pw_module(pw_io io)
+pw_module(pw_core core HEADERS core.h INTERNAL pw_internal.h)
+
+pw_module(pw_io io HEADERS io.h INTERNAL yaml_tree.h DEPS pw_core)
 target_link_libraries(pw_io PRIVATE PkgConfig::YAML Threads::Threads)
 target_include_directories(pw_io PRIVATE ${CSV_INCLUDE_DIR})
 
-pw_module(pw_signal signal)
+pw_module(pw_signal signal HEADERS signal.h DEPS pw_io)
 target_link_libraries(pw_signal PRIVATE PkgConfig::FFTW3)
 
-set(pw_objects $<TARGET_OBJECTS:pw_core> $<TARGET_OBJECTS:pw_io> $<TARGET_OBJECTS:pw_signal>)
-set(pw_private_libs ${CSV_LIBRARY} PkgConfig::YAML PkgConfig::FFTW3 ${MATH_LIBRARY} Threads::Threads)
-set(pw_pc_requires "fftw3 yaml-0.1")
+pw_module(pw_contact contact HEADERS contact.h DEPS pw_io)
 
-# Layer 2 modules, built once they have sources.
-file(GLOB contact_srcs ${CMAKE_CURRENT_SOURCE_DIR}/contact/*.c)
-if(contact_srcs)
-  pw_module(pw_contact contact)
-  list(APPEND pw_objects $<TARGET_OBJECTS:pw_contact>)
-endif()
-file(GLOB model_srcs ${CMAKE_CURRENT_SOURCE_DIR}/model/*.c)
-set(pw_has_model OFF)
-if(model_srcs)
-  set(pw_has_model ON)
-  pkg_check_modules(LAPACKE REQUIRED IMPORTED_TARGET lapacke)
-  pw_module(pw_model model)
-  target_link_libraries(pw_model PRIVATE PkgConfig::LAPACKE)
-  # The model loader reads YAML through the io module's private document tree.
-  target_include_directories(pw_model PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io)
-  list(APPEND pw_objects $<TARGET_OBJECTS:pw_model>)
-  list(APPEND pw_private_libs PkgConfig::LAPACKE)
-  set(pw_pc_requires "${pw_pc_requires} lapacke")
-endif()
+pw_module(pw_model model HEADERS model.h INTERNAL model_impl.h DEPS pw_contact pw_io)
+target_link_libraries(pw_model PRIVATE PkgConfig::LAPACKE)
 
-file(GLOB dynamics_srcs ${CMAKE_CURRENT_SOURCE_DIR}/dynamics/*.c)
-set(pw_has_dynamics OFF)
-if(dynamics_srcs)
-  set(pw_has_dynamics ON)
-  find_path(SUNDIALS_INCLUDE_DIR NAMES arkode/arkode_erkstep.h REQUIRED)
-  find_library(SUNDIALS_ARKODE_LIBRARY NAMES sundials_arkode REQUIRED)
-  find_library(SUNDIALS_CVODE_LIBRARY NAMES sundials_cvode REQUIRED)
-  find_library(SUNDIALS_NVECSERIAL_LIBRARY NAMES sundials_nvecserial REQUIRED)
-  set(pw_sundials_libs ${SUNDIALS_ARKODE_LIBRARY} ${SUNDIALS_CVODE_LIBRARY}
-      ${SUNDIALS_NVECSERIAL_LIBRARY})
-  pw_module(pw_dynamics dynamics)
-  target_include_directories(pw_dynamics PRIVATE ${SUNDIALS_INCLUDE_DIR}
-                             ${CMAKE_CURRENT_SOURCE_DIR}/model)
-  target_link_libraries(pw_dynamics PRIVATE ${pw_sundials_libs})
-  list(APPEND pw_objects $<TARGET_OBJECTS:pw_dynamics>)
-  list(APPEND pw_private_libs ${pw_sundials_libs})
-endif()
-
-# Calibration (top-level calib/, NLopt), built once it has sources.
-file(GLOB calib_srcs ${PROJECT_SOURCE_DIR}/calib/*.c)
-set(pw_has_calib OFF)
-if(calib_srcs)
-  set(pw_has_calib ON)
-  pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
-  add_library(pw_calib OBJECT ${calib_srcs})
-  target_include_directories(pw_calib
-    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/calib)
-  set_target_properties(pw_calib PROPERTIES POSITION_INDEPENDENT_CODE ON)
-  target_link_libraries(pw_calib PRIVATE PkgConfig::NLOPT)
-  list(APPEND pw_objects $<TARGET_OBJECTS:pw_calib>)
-  list(APPEND pw_private_libs PkgConfig::NLOPT)
-  set(pw_pc_requires "${pw_pc_requires} nlopt")
-endif()
+pw_module(pw_dynamics dynamics HEADERS dynamics.h DEPS pw_model pw_signal)
+target_include_directories(pw_dynamics PRIVATE ${SUNDIALS_INCLUDE_DIR})
+target_link_libraries(pw_dynamics PRIVATE ${pw_sundials_libs})
 
 # The plot module is always compiled: without PLplot its functions return PW_EUNSUPPORTED.
-pw_module(pw_plot plot)
-list(APPEND pw_objects $<TARGET_OBJECTS:pw_plot>)
+pw_module(pw_plot plot HEADERS plot.h DEPS pw_core)
 if(POLYWEAR_WITH_PLOTS)
   target_link_libraries(pw_plot PRIVATE PkgConfig::PLPLOT)
   target_compile_definitions(pw_plot PRIVATE POLYWEAR_WITH_PLOTS=1)
+endif()
+
+# Calibration lives in the top-level calib/ folder, beside the (coming) wear module: both
+# stand on the model and the dynamics.
+file(GLOB calib_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/calib/*.c)
+add_library(pw_calib OBJECT ${calib_srcs})
+file(MAKE_DIRECTORY ${pw_stage}/pw_calib/polywear)
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/include/polywear/calib.h
+     ${pw_stage}/pw_calib/polywear/calib.h SYMBOLIC)
+target_include_directories(pw_calib PUBLIC ${pw_stage}/pw_calib
+                           PRIVATE ${PROJECT_SOURCE_DIR}/calib)
+target_link_libraries(pw_calib PUBLIC pw_dynamics pw_plot PRIVATE PkgConfig::NLOPT)
+set_target_properties(pw_calib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+set(pw_objects)
+foreach(m core io signal contact model dynamics plot calib)
+  list(APPEND pw_objects $<TARGET_OBJECTS:pw_${m}>)
+endforeach()
+set(pw_private_libs ${CSV_LIBRARY} PkgConfig::YAML PkgConfig::FFTW3 PkgConfig::LAPACKE
+    ${pw_sundials_libs} PkgConfig::NLOPT ${MATH_LIBRARY} Threads::Threads)
+set(pw_pc_requires "fftw3 yaml-0.1 lapacke nlopt")
+if(POLYWEAR_WITH_PLOTS)
   list(APPEND pw_private_libs PkgConfig::PLPLOT)
   set(pw_pc_requires "${pw_pc_requires} plplot")
 endif()
@@ -112,10 +120,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/polywearConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/polywearConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/polywearConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/polywear)
-set(pw_pc_extra_libs "")
-if(pw_has_dynamics)
-  set(pw_pc_extra_libs "-lsundials_arkode -lsundials_cvode -lsundials_nvecserial")
-endif()
+set(pw_pc_extra_libs "-lsundials_arkode -lsundials_cvode -lsundials_nvecserial")
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/polywear.pc.in
                ${CMAKE_CURRENT_BINARY_DIR}/polywear.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/polywear.pc
