@@ -409,7 +409,7 @@ pw_status pw_calib_prepare_(pw_calib *cal)
         pw_free(ctx, M);
         return PW_ENOMEM;
     }
-    st = pw_model_assemble(ctx, cal->model, M, NULL, NULL);
+    st = pw_model_assemble(ctx, cal->model, M, NULL, NULL, NULL, NULL);
     for (size_t i = 0; st == PW_OK && i < n; i++) {
         cal->mw[i] = M[i * n + i];
     }

@@ -212,9 +212,9 @@ static int parse_orders(const char *arg, double *orders, size_t *n)
 }
 
 static int write_sidecar(pw_context *ctx, const char *out_path, int argc, char **argv,
-                         const char *model_path, const pw_model *model, double speed_kmh,
-                         const param_set *sets, size_t n_sets, int damped, int list_params,
-                         double participation, size_t n_modes, const what_if *wi)
+                         const char *model_path, const pw_model *model, const pw_modal *md,
+                         double speed_kmh, const param_set *sets, size_t n_sets, int damped,
+                         int list_params, double participation, size_t n_modes, const what_if *wi)
 {
     cli_sidecar *sc = cli_sidecar_open(ctx, out_path, CMD, argc, argv);
     if (!sc) {
@@ -240,12 +240,8 @@ static int write_sidecar(pw_context *ctx, const char *out_path, int argc, char *
         fprintf(f, "participation_threshold: %.15g\n", participation);
         fprintf(f, "modes: %zu\n", n_modes);
         fprintf(f, "contact_stiffness_n_per_m: [");
-        for (size_t w = 0; w < 2 * pw_model_body_count(model); w++) {
-            double k = pw_model_contact_stiffness(model, w);
-            if (k != k) {
-                break;
-            }
-            fprintf(f, "%s%.10g", w ? ", " : "", k);
+        for (size_t w = 0; w < pw_model_wheel_count(model); w++) {
+            fprintf(f, "%s%.10g", w ? ", " : "", pw_modal_contact_stiffness(md, w));
         }
         fprintf(f, "]\n");
     }
@@ -438,8 +434,8 @@ int cmd_modes(int argc, char **argv)
         rc = write_modes(ctx, md, damped, &wi, out_path);
     }
     if (rc == 0) {
-        rc = write_sidecar(ctx, out_path, argc, argv, model_path, model, speed_kmh, sets, n_sets,
-                           damped, list_params, participation, n_modes, &wi);
+        rc = write_sidecar(ctx, out_path, argc, argv, model_path, model, md, speed_kmh, sets,
+                           n_sets, damped, list_params, participation, n_modes, &wi);
     }
 cleanup:
     pw_modal_destroy(md_nom);

@@ -885,7 +885,7 @@ static pw_status init_solver(pw_sim *s)
     return st;
 }
 
-pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, pw_sim **out)
+pw_status pw_sim_create(pw_context *ctx, const pw_model *m, const pw_sim_config *cfg, pw_sim **out)
 {
     *out = NULL;
     if (!m || !cfg) {
@@ -948,7 +948,10 @@ pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, 
     double *Mm = NULL;
     s->Kp = pw_calloc(ctx, n * n, sizeof *s->Kp);
     s->C = pw_calloc(ctx, n * n, sizeof *s->C);
-    Mm = pw_calloc(ctx, n * n, sizeof *Mm);
+    /* The static wheel loads [N] and contact stiffnesses [N/m] follow the mass matrix. */
+    Mm = pw_calloc(ctx, n * n + 2 * m->n_wheels, sizeof *Mm);
+    double *wheel_load = Mm ? Mm + n * n : NULL;
+    double *wheel_k = Mm ? wheel_load + m->n_wheels : NULL;
     s->minv = pw_calloc(ctx, n, sizeof *s->minv);
     s->force = pw_calloc(ctx, n, sizeof *s->force);
     s->mx = pw_calloc(ctx, s->nq ? s->nq : 1, sizeof *s->mx);
@@ -970,7 +973,7 @@ pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, 
             goto fail;
         }
     }
-    st = pw_model_assemble(ctx, m, Mm, s->Kp, s->C);
+    st = pw_model_assemble(ctx, m, Mm, s->Kp, s->C, wheel_load, wheel_k);
     if (st != PW_OK) {
         goto fail;
     }
@@ -1004,7 +1007,7 @@ pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, 
             sim_wheel *wh = &s->wheels[w];
             wh->row.n = 0;
             pw_model_point_row_(m, b, bd->n_markers - 2 + (size_t)side, NULL, 1.0, &wh->row);
-            double kH = m->wheel_k[w];
+            double kH = wheel_k[w];
             for (size_t p = 0; p < wh->row.n; p++) {
                 for (size_t r = 0; r < wh->row.n; r++) {
                     s->Kp[wh->row.idx[p] * n + wh->row.idx[r]] -=
@@ -1012,7 +1015,7 @@ pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, 
                 }
             }
             wh->R0 = bd->wheel_radius;
-            wh->N0 = m->wheel_load[w];
+            wh->N0 = wheel_load[w];
             wh->delta0 = 1.5 * wh->N0 / kH;
             wh->CH = wh->N0 / (wh->delta0 * sqrt(wh->delta0));
             wh->N0c = wh->CH * wh->delta0 * sqrt(wh->delta0);
@@ -1028,7 +1031,7 @@ pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, 
             wh->lat_dof = bd->dof[PW_AX_Y];
             wh->rr_slope = wh->side * cp->conicity;
             /* The gravitational stiffness of pw_model_assemble (lib/model/assemble.c). */
-            wh->kgrav = m->wheel_load[w] * cp->conicity / bd->half_gauge;
+            wh->kgrav = wheel_load[w] * cp->conicity / bd->half_gauge;
             wh->b_c = bd->half_gauge;
             wh->x0 = bd->cog[0];
             pw_hertz_input hin;

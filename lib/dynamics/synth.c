@@ -1145,7 +1145,7 @@ static pw_status parse_model(loader *L, const pw_yaml_node *n)
     }
     sy->n_dof = pw_model_dof_count(sy->model);
     /* The static loads and the wheel list come with the first assembly. */
-    return pw_model_assemble(ctx, sy->model, NULL, NULL, NULL);
+    return pw_model_assemble(ctx, sy->model, NULL, NULL, NULL, NULL, NULL);
 }
 
 static pw_status parse_sim(loader *L, const pw_yaml_node *n)

@@ -185,7 +185,7 @@ double pw_model_hertz_stiffness_(const pw_model *m, const pw_body *ws, double N)
     return 1.5 * N / delta;
 }
 
-static void refresh_contact_markers(pw_model *m)
+void pw_model_refresh_contact_markers_(pw_model *m)
 {
     for (size_t b = 0; b < m->n_bodies; b++) {
         pw_body *bd = &m->bodies[b];
@@ -224,8 +224,9 @@ static int is_vertical_dof(const pw_model *m, size_t d)
 }
 
 /* Static wheel loads from the vertical subsystem (z, roll, pitch, flexible coordinates) under
- * gravity and preloads, with contact stiffness m->wheel_k. */
-static pw_status static_loads(pw_context *ctx, pw_model *m, double *S, double *rhs, size_t *map)
+ * gravity and preloads, with contact stiffness wheel_k, into wheel_load. */
+static pw_status static_loads(pw_context *ctx, const pw_model *m, double *S, double *rhs,
+                              size_t *map, double *wheel_load, const double *wheel_k)
 {
     size_t n = m->n_dof, ns = 0;
     for (size_t d = 0; d < n; d++) {
@@ -268,7 +269,7 @@ static pw_status static_loads(pw_context *ctx, pw_model *m, double *S, double *r
         }
         for (int s = 0; s < 2; s++, w++) {
             contact_row(m, b, s, &row);
-            double kz[6] = {0, 0, m->wheel_k[w], 0, 0, 0};
+            double kz[6] = {0, 0, wheel_k[w], 0, 0, 0};
             add_stiffness(S, ns, &row, kz, map);
         }
     }
@@ -308,23 +309,22 @@ static pw_status static_loads(pw_context *ctx, pw_model *m, double *S, double *r
                     dz += row.coef[p][2] * rhs[j];
                 }
             }
-            m->wheel_load[w] = -m->wheel_k[w] * dz;
-            if (!(m->wheel_load[w] > 0)) {
+            wheel_load[w] = -wheel_k[w] * dz;
+            if (!(wheel_load[w] > 0)) {
                 return PW_FAIL_AT(ctx, PW_EDATA, m->file, bd->line, bd->column, bd->name,
                                   "static equilibrium: the %s wheel of %s carries %g N (it "
                                   "lifts off); check masses, preloads and geometry",
-                                  s == 0 ? "left" : "right", bd->name, m->wheel_load[w]);
+                                  s == 0 ? "left" : "right", bd->name, wheel_load[w]);
             }
         }
     }
     return PW_OK;
 }
 
-pw_status pw_model_assemble_ws_(pw_context *ctx, pw_model *m, double *M, double *K, double *C,
-                                double *scratch)
+pw_status pw_model_assemble_ws_(pw_context *ctx, const pw_model *m, double *M, double *K, double *C,
+                                double *scratch, double *wheel_load, double *wheel_k)
 {
     size_t n = m->n_dof;
-    refresh_contact_markers(m);
     /* Scratch layout: static matrix (n^2) | rhs (n) | coordinate map (n) | K if none given. */
     double *S = scratch;
     double *rhs = S + n * n;
@@ -336,11 +336,11 @@ pw_status pw_model_assemble_ws_(pw_context *ctx, pw_model *m, double *M, double 
     if (m->n_wheels) {
         const pw_contact_params *c = &m->contact;
         for (size_t w = 0; w < m->n_wheels; w++) {
-            m->wheel_k[w] = c->normal_k > 0 ? c->normal_k : PW_PROVISIONAL_KH;
-            m->wheel_load[w] = c->static_load;
+            wheel_k[w] = c->normal_k > 0 ? c->normal_k : PW_PROVISIONAL_KH;
+            wheel_load[w] = c->static_load;
         }
         for (int pass = 0; pass < 2 && !(c->static_load > 0); pass++) {
-            pw_status st = static_loads(ctx, m, S, rhs, map);
+            pw_status st = static_loads(ctx, m, S, rhs, map, wheel_load, wheel_k);
             if (st != PW_OK) {
                 return st;
             }
@@ -351,8 +351,7 @@ pw_status pw_model_assemble_ws_(pw_context *ctx, pw_model *m, double *M, double 
             for (size_t b = 0; b < m->n_bodies; b++) {
                 if (m->bodies[b].is_wheelset) {
                     for (int s = 0; s < 2; s++, w++) {
-                        m->wheel_k[w] =
-                            pw_model_hertz_stiffness_(m, &m->bodies[b], m->wheel_load[w]);
+                        wheel_k[w] = pw_model_hertz_stiffness_(m, &m->bodies[b], wheel_load[w]);
                     }
                 }
             }
@@ -362,7 +361,7 @@ pw_status pw_model_assemble_ws_(pw_context *ctx, pw_model *m, double *M, double 
             for (size_t b = 0; b < m->n_bodies; b++) {
                 if (m->bodies[b].is_wheelset) {
                     for (int s = 0; s < 2; s++, w++) {
-                        m->wheel_k[w] = pw_model_hertz_stiffness_(m, &m->bodies[b], c->static_load);
+                        wheel_k[w] = pw_model_hertz_stiffness_(m, &m->bodies[b], c->static_load);
                     }
                 }
             }
@@ -423,7 +422,7 @@ pw_status pw_model_assemble_ws_(pw_context *ctx, pw_model *m, double *M, double 
         for (int s = 0; s < 2; s++, w++) {
             contact_row(m, b, s, &row);
             double kc[6] = {
-                0, m->wheel_load[w] * m->contact.conicity / bd->half_gauge, m->wheel_k[w], 0, 0, 0};
+                0, wheel_load[w] * m->contact.conicity / bd->half_gauge, wheel_k[w], 0, 0, 0};
             add_stiffness(Kw, n, &row, kc, NULL);
         }
     }
@@ -445,14 +444,25 @@ pw_status pw_model_assemble_ws_(pw_context *ctx, pw_model *m, double *M, double 
     return PW_OK;
 }
 
-pw_status pw_model_assemble(pw_context *ctx, pw_model *m, double *M, double *K, double *C)
+pw_status pw_model_assemble(pw_context *ctx, const pw_model *m, double *M, double *K, double *C,
+                            double *wheel_load, double *contact_stiffness)
 {
-    size_t n = m->n_dof;
-    double *scratch = pw_calloc(ctx, pw_model_scratch_size_(m) + n * n, sizeof *scratch);
+    size_t n = m->n_dof, nw = m->n_wheels;
+    /* Scratch: the assembly's own | K if none given | wheel loads | contact stiffnesses. */
+    double *scratch =
+        pw_calloc(ctx, pw_model_scratch_size_(m) + n * n + 2 * nw + 1, sizeof *scratch);
     if (!scratch) {
         return PW_ENOMEM;
     }
-    pw_status st = pw_model_assemble_ws_(ctx, m, M, K, C, scratch);
+    double *load = scratch + pw_model_scratch_size_(m) + n * n;
+    double *kc = load + nw;
+    pw_status st = pw_model_assemble_ws_(ctx, m, M, K, C, scratch, load, kc);
+    if (st == PW_OK && wheel_load) {
+        memcpy(wheel_load, load, nw * sizeof *load);
+    }
+    if (st == PW_OK && contact_stiffness) {
+        memcpy(contact_stiffness, kc, nw * sizeof *kc);
+    }
     pw_free(ctx, scratch);
     return st;
 }

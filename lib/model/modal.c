@@ -32,6 +32,8 @@ struct pw_modal {
     pw_modal_config cfg;
     size_t n, nq, N;
     double *M, *K, *C, *scratch;
+    size_t nw;                    /* wheels */
+    double *wheel_load, *wheel_k; /* static loads [N], contact stiffnesses [N/m] (nw each) */
     double *A, *B, *w;
     double *work;
     lapack_int lwork;
@@ -61,9 +63,10 @@ void pw_modal_destroy(pw_modal *md)
         return;
     }
     pw_context *ctx = md->ctx;
-    double *arrays[] = {md->M,  md->K,    md->C,      md->scratch, md->A,      md->B,
-                        md->w,  md->work, md->shapes, md->body_e,  md->Ad,     md->VR,
-                        md->wr, md->wi,   md->dwork,  md->energy,  md->amp_re, md->amp_im};
+    double *arrays[] = {md->M,      md->K,      md->C,      md->scratch,    md->A,
+                        md->B,      md->w,      md->work,   md->shapes,     md->body_e,
+                        md->Ad,     md->VR,     md->wr,     md->wi,         md->dwork,
+                        md->energy, md->amp_re, md->amp_im, md->wheel_load, md->wheel_k};
     for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; i++) {
         pw_free(ctx, arrays[i]);
     }
@@ -115,6 +118,12 @@ pw_status pw_modal_create(pw_context *ctx, const pw_model *model, const pw_modal
     md->K = dalloc(ctx, n * n, &fail);
     md->C = dalloc(ctx, n * n, &fail);
     md->scratch = dalloc(ctx, pw_model_scratch_size_(model), &fail);
+    md->nw = model->n_wheels;
+    md->wheel_load = dalloc(ctx, md->nw ? md->nw : 1, &fail);
+    md->wheel_k = dalloc(ctx, md->nw ? md->nw : 1, &fail);
+    for (size_t w = 0; !fail && w < md->nw; w++) {
+        md->wheel_load[w] = md->wheel_k[w] = NAN;
+    }
     md->A = dalloc(ctx, n * n, &fail);
     md->B = dalloc(ctx, n * n, &fail);
     md->w = dalloc(ctx, n, &fail);
@@ -246,7 +255,7 @@ static void label_mode(pw_modal *md, const pw_model *m, pw_mode *mode)
     mode->energy_share = total > 0 ? share / total : 0.0;
 }
 
-static pw_status solve_undamped(pw_modal *md, pw_model *m)
+static pw_status solve_undamped(pw_modal *md, const pw_model *m)
 {
     size_t n = md->n;
     memcpy(md->A, md->K, n * n * sizeof *md->A);
@@ -291,7 +300,7 @@ static pw_status solve_undamped(pw_modal *md, pw_model *m)
  * rolling-radius difference in xi_x = v_x/V -+ lambda y / r0 (left/right). The velocity terms
  * are damping f/V; the kinematic terms are a non-symmetric (circulatory) stiffness, so creep
  * enters only the damped problem. Spin creep (f23, f33) is neglected. */
-static pw_status add_creep(pw_modal *md, pw_model *m, double *Cd, double *Kd)
+static pw_status add_creep(pw_modal *md, const pw_model *m, double *Cd, double *Kd)
 {
     size_t n = md->n;
     double V = md->cfg.speed_mps;
@@ -306,7 +315,7 @@ static pw_status add_creep(pw_modal *md, pw_model *m, double *Cd, double *Kd)
         for (int side = 0; side < 2; side++, w++) {
             pw_hertz_input hin;
             pw_hertz_input_init(&hin);
-            hin.normal_force = m->wheel_load[w];
+            hin.normal_force = md->wheel_load[w];
             hin.wheel_rolling_radius = bd->wheel_radius;
             hin.wheel_transverse_radius = cp->wheel_curv != 0 ? 1.0 / cp->wheel_curv : INFINITY;
             hin.rail_crown_radius = cp->rail_radius;
@@ -349,7 +358,7 @@ static pw_status add_creep(pw_modal *md, pw_model *m, double *Cd, double *Kd)
 }
 
 /* Build the first-order matrix (column-major) and solve with dgeev. */
-static pw_status solve_damped(pw_modal *md, pw_model *m)
+static pw_status solve_damped(pw_modal *md, const pw_model *m)
 {
     size_t n = md->n, N = md->N;
     double *A = md->Ad;
@@ -449,9 +458,9 @@ static size_t count_maxwell(const pw_model *m)
     return n;
 }
 
-pw_status pw_modal_execute(pw_modal *md, pw_model *m)
+pw_status pw_modal_execute(pw_modal *md, const pw_model *m)
 {
-    if (m->n_dof != md->n) {
+    if (m->n_dof != md->n || m->n_wheels != md->nw) {
         return PW_FAIL(md->ctx, PW_EINVAL,
                        "the model's structure changed since pw_modal_create (%zu DOFs, was %zu)",
                        m->n_dof, md->n);
@@ -465,7 +474,8 @@ pw_status pw_modal_execute(pw_modal *md, pw_model *m)
     }
     md->n_modes = 0;
     md->n_dmodes = 0;
-    pw_status st = pw_model_assemble_ws_(md->ctx, m, md->M, md->K, md->C, md->scratch);
+    pw_status st = pw_model_assemble_ws_(md->ctx, m, md->M, md->K, md->C, md->scratch,
+                                         md->wheel_load, md->wheel_k);
     if (st != PW_OK) {
         return st;
     }
@@ -474,6 +484,16 @@ pw_status pw_modal_execute(pw_modal *md, pw_model *m)
         return st;
     }
     return solve_damped(md, m);
+}
+
+double pw_modal_wheel_load(const pw_modal *md, size_t w)
+{
+    return w < md->nw ? md->wheel_load[w] : NAN;
+}
+
+double pw_modal_contact_stiffness(const pw_modal *md, size_t w)
+{
+    return w < md->nw ? md->wheel_k[w] : NAN;
 }
 
 size_t pw_modal_count(const pw_modal *md)

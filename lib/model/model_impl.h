@@ -107,7 +107,6 @@ struct pw_model {
     const char **dof_dir;
     size_t n_maxwell; /* element axes with series stiffness and damping (internal states) */
     size_t n_wheels;
-    double *wheel_load, *wheel_k;
     /* Track: rigid, or the lumped rail/pad/sleeper/ballast per wheel with its six parameters
      * in the order of pw_track_model (registered as parameters "track.<key>"). */
     int track_lumped;
@@ -130,9 +129,15 @@ void pw_model_point_row_(const pw_model *model, size_t b, size_t m, const double
 /* Scratch doubles needed by pw_model_assemble_ws_. */
 size_t pw_model_scratch_size_(const pw_model *model);
 
-/* Assemble with caller scratch (no allocation). */
-pw_status pw_model_assemble_ws_(pw_context *ctx, pw_model *model, double *M, double *K, double *C,
-                                double *scratch);
+/* Assemble with caller scratch (no allocation) into the caller's outputs: M, K, C (n x n, any
+ * may be NULL) and the static wheel loads [N] and linearised contact stiffnesses [N/m]
+ * (n_wheels each, both required). The model is only read, so threads may share it. */
+pw_status pw_model_assemble_ws_(pw_context *ctx, const pw_model *model, double *M, double *K,
+                                double *C, double *scratch, double *wheel_load, double *wheel_k);
+
+/* Place the two contact markers of every wheelset at (0, +-half_gauge, -wheel_radius): called
+ * whenever the geometry may have changed (load, pw_model_set_param), never by assembly. */
+void pw_model_refresh_contact_markers_(pw_model *model);
 
 /* Series combination k ks/(k + ks) (k when ks <= 0, i.e. no series stiffness). */
 double pw_model_series_(double k, double ks);

@@ -1043,15 +1043,7 @@ static pw_status parse_model(loader *L)
     if (st != PW_OK) {
         return st;
     }
-    m->wheel_load = pw_calloc(L->ctx, m->n_wheels ? m->n_wheels : 1, sizeof *m->wheel_load);
-    m->wheel_k = pw_calloc(L->ctx, m->n_wheels ? m->n_wheels : 1, sizeof *m->wheel_k);
-    if (!m->wheel_load || !m->wheel_k) {
-        return PW_ENOMEM;
-    }
-    for (size_t w = 0; w < m->n_wheels; w++) {
-        m->wheel_load[w] = NAN;
-        m->wheel_k[w] = NAN;
-    }
+    pw_model_refresh_contact_markers_(m);
     return PW_OK;
 }
 
@@ -1095,8 +1087,6 @@ void pw_model_destroy(pw_model *m)
     pw_free(ctx, m->dof_names);
     pw_free(ctx, m->dof_body);
     pw_free(ctx, m->dof_dir);
-    pw_free(ctx, m->wheel_load);
-    pw_free(ctx, m->wheel_k);
     pw_free(ctx, m->name);
     pw_free(ctx, m->file);
     pw_free(ctx, m);
@@ -1117,7 +1107,7 @@ static pw_status finish_load(pw_context *ctx, pw_yaml_doc *doc, pw_model **out)
     if (st == PW_OK) {
         /* Validate the mechanics now (wheel loads, restoring elements), so a bad model fails
          * at load with its location rather than later inside a calibration loop. */
-        st = pw_model_assemble(ctx, m, NULL, NULL, NULL);
+        st = pw_model_assemble(ctx, m, NULL, NULL, NULL, NULL, NULL);
     }
     if (st != PW_OK) {
         pw_model_destroy(m);
@@ -1219,6 +1209,8 @@ pw_status pw_model_set_param(pw_context *ctx, pw_model *m, const char *path, dou
                        p->unit, r);
     }
     *p->ptr = value;
+    /* The contact markers follow the wheel radius and the gauge. */
+    pw_model_refresh_contact_markers_(m);
     /* An instance positioned by one `at` keeps both ends at that point. */
     for (size_t i = 0; i < m->n_instances; i++) {
         pw_instance *in = &m->instances[i];
@@ -1274,12 +1266,7 @@ const char *pw_model_sensor_name(const pw_model *m, size_t i)
     return i < m->n_sensors ? m->sensors[i].name : NULL;
 }
 
-double pw_model_wheel_load(const pw_model *m, size_t w)
+size_t pw_model_wheel_count(const pw_model *m)
 {
-    return w < m->n_wheels ? m->wheel_load[w] : NAN;
-}
-
-double pw_model_contact_stiffness(const pw_model *m, size_t w)
-{
-    return w < m->n_wheels ? m->wheel_k[w] : NAN;
+    return m->n_wheels;
 }

@@ -19,6 +19,28 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Static load [N] and linearised Hertz stiffness [N/m] of wheel w, from an assembly (the
+ * model itself holds no assembly results). NaN if the assembly fails. */
+static double model_wheel_static(pw_context *ctx, const pw_model *m, size_t w, int stiffness)
+{
+    size_t nw = pw_model_wheel_count(m);
+    double load[64], k[64];
+    if (w >= nw || nw > 64 || pw_model_assemble(ctx, m, NULL, NULL, NULL, load, k) != PW_OK) {
+        return NAN;
+    }
+    return stiffness ? k[w] : load[w];
+}
+
+static double model_wheel_load(pw_context *ctx, const pw_model *m, size_t w)
+{
+    return model_wheel_static(ctx, m, w, 0);
+}
+
+static double model_contact_stiffness(pw_context *ctx, const pw_model *m, size_t w)
+{
+    return model_wheel_static(ctx, m, w, 1);
+}
+
 #define PI         3.14159265358979323846
 #define MODEL_PATH PW_SOURCE_DIR "/data-samples/models/metro-lim.yaml"
 
@@ -269,8 +291,8 @@ static void test_static(pw_context *ctx)
             sumN += pw_sim_static_load(sim, w);
             /* C_H delta0^1.5 = N0 and delta0 = 1.5 N0 / k_H of the model. */
             PW_CHECK_TOL(pw_sim_static_approach(sim, w),
-                         1.5 * pw_model_wheel_load(m, w) / pw_model_contact_stiffness(m, w), 1e-12,
-                         0, "delta0 wheel %zu", w);
+                         1.5 * model_wheel_load(ctx, m, w) / model_contact_stiffness(ctx, m, w),
+                         1e-12, 0, "delta0 wheel %zu", w);
         }
         PW_CHECK(pw_sim_wheel_count(sim) == 8, "8 wheels");
         PW_CHECK_TOL(sumN, mass * g, 1e-9, 0, "wheel loads = weight (variant %d)", variant);
@@ -308,7 +330,7 @@ static void test_energy(pw_context *ctx, double rtol, double atol)
     size_t n = pw_model_dof_count(m);
     double *M = calloc(n * n, sizeof *M), *K = calloc(n * n, sizeof *K);
     double *C = calloc(n * n, sizeof *C), *g = calloc(8 * n, sizeof *g);
-    PW_CHECK(pw_model_assemble(ctx, m, M, K, C) == PW_OK, "assemble");
+    PW_CHECK(pw_model_assemble(ctx, m, M, K, C, NULL, NULL) == PW_OK, "assemble");
     double cmax = 0;
     for (size_t i = 0; i < n * n; i++) {
         cmax = fmax(cmax, fabs(C[i]));
@@ -317,7 +339,7 @@ static void test_energy(pw_context *ctx, double rtol, double atol)
     /* Structural stiffness: the model's K without its vertical Hertz springs. */
     for (size_t w = 0; w < 8; w++) {
         contact_row(m, w, g + w * n);
-        double kH = pw_model_contact_stiffness(m, w);
+        double kH = model_contact_stiffness(ctx, m, w);
         for (size_t i = 0; i < n; i++) {
             for (size_t j = 0; j < n; j++) {
                 K[i * n + j] -= kH * g[w * n + i] * g[w * n + j];
@@ -546,7 +568,7 @@ static void test_linear_twin(pw_context *ctx)
     double *M = calloc(n * n, sizeof *M), *K = calloc(n * n, sizeof *K);
     double *C = calloc(n * n, sizeof *C), *g = calloc(8 * n, sizeof *g);
     double complex *A = calloc(n * n, sizeof *A), *X = calloc(n, sizeof *X);
-    PW_CHECK(pw_model_assemble(ctx, m, M, K, C) == PW_OK, "assemble");
+    PW_CHECK(pw_model_assemble(ctx, m, M, K, C, NULL, NULL) == PW_OK, "assemble");
     const double V = 61.7 / 3.6, amp = 1.5e-6;
     const double R0 = 0.365, order = 7;
     double w = order * V / R0;
@@ -556,7 +578,7 @@ static void test_linear_twin(pw_context *ctx)
     for (size_t wh = 0; wh < 8; wh++) {
         contact_row(m, wh, g + wh * n);
         for (size_t i = 0; i < n; i++) {
-            X[i] += g[wh * n + i] * pw_model_contact_stiffness(m, wh) * amp;
+            X[i] += g[wh * n + i] * model_contact_stiffness(ctx, m, wh) * amp;
         }
     }
     PW_CHECK(csolve(A, X, n), "complex solve");
@@ -564,7 +586,7 @@ static void test_linear_twin(pw_context *ctx)
     for (size_t i = 0; i < n; i++) {
         gx += g[i] * X[i];
     }
-    double complex Nlin = pw_model_contact_stiffness(m, 0) * (amp - gx);
+    double complex Nlin = model_contact_stiffness(ctx, m, 0) * (amp - gx);
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
     cfg.speed_mps = V;
@@ -791,10 +813,10 @@ static void test_lumped_energy(pw_context *ctx, double rtol, double atol)
     size_t n = pw_model_dof_count(m);
     double *M = calloc(n * n, sizeof *M), *K = calloc(n * n, sizeof *K);
     double *C = calloc(n * n, sizeof *C), *g = calloc(8 * n, sizeof *g);
-    PW_CHECK(pw_model_assemble(ctx, m, M, K, C) == PW_OK, "assemble");
+    PW_CHECK(pw_model_assemble(ctx, m, M, K, C, NULL, NULL) == PW_OK, "assemble");
     for (size_t w = 0; w < 8; w++) {
         contact_row(m, w, g + w * n);
-        double kH = pw_model_contact_stiffness(m, w);
+        double kH = model_contact_stiffness(ctx, m, w);
         for (size_t i = 0; i < n; i++) {
             for (size_t j = 0; j < n; j++) {
                 K[i * n + j] -= kH * g[w * n + i] * g[w * n + j];
@@ -889,9 +911,9 @@ static void test_lumped_energy(pw_context *ctx, double rtol, double atol)
  * (Z_r, Z_s) when tm is lumped. Returns dN_0 / e (complex) and fills X, Z and the contact
  * point's vertical receptance g_0 . X / e (may be NULL). */
 static double complex lumped_frf(const pw_model *m, const double *M, const double *K,
-                                 const double *C, const double *g, const pw_track_model *tm,
-                                 double w, double complex *X, double complex *Z,
-                                 double complex *gxo)
+                                 const double *C, const double *g, const double *kc,
+                                 const pw_track_model *tm, double w, double complex *X,
+                                 double complex *Z, double complex *gxo)
 {
     size_t n = pw_model_dof_count(m), nt = tm ? 16 : 0, nn = n + nt;
     double complex *A = calloc(nn * nn, sizeof *A), *b = calloc(nn, sizeof *b);
@@ -901,7 +923,7 @@ static double complex lumped_frf(const pw_model *m, const double *M, const doubl
         }
     }
     for (size_t wh = 0; wh < 8; wh++) {
-        double kH = pw_model_contact_stiffness(m, wh);
+        double kH = kc[wh];
         double e = wh < 2 ? 1.0 : 0.0;
         for (size_t i = 0; i < n; i++) {
             b[i] += g[wh * n + i] * kH * e;
@@ -927,7 +949,7 @@ static double complex lumped_frf(const pw_model *m, const double *M, const doubl
     for (size_t i = 0; i < n; i++) {
         gx += g[i] * b[i];
     }
-    double complex dN = pw_model_contact_stiffness(m, 0) * (1.0 - gx + (tm ? b[n] : 0.0));
+    double complex dN = kc[0] * (1.0 - gx + (tm ? b[n] : 0.0));
     if (gxo) {
         *gxo = gx;
     }
@@ -972,8 +994,11 @@ static void test_lumped_twin(pw_context *ctx)
     double *M = calloc(n * n, sizeof *M), *K = calloc(n * n, sizeof *K);
     double *C = calloc(n * n, sizeof *C), *g = calloc(8 * n, sizeof *g);
     double complex *X = calloc(n, sizeof *X), Z[16];
-    PW_CHECK(pw_model_assemble(ctx, m, M, K, C) == PW_OK, "assemble");
-    PW_CHECK(pw_model_assemble(ctx, mr, NULL, NULL, NULL) == PW_OK, "assemble rigid");
+    double kc[8], kc_rigid[8];
+    PW_CHECK(pw_model_wheel_count(m) == 8 && pw_model_wheel_count(mr) == 8, "8 wheels");
+    PW_CHECK(pw_model_assemble(ctx, m, M, K, C, NULL, kc) == PW_OK, "assemble");
+    PW_CHECK(pw_model_assemble(ctx, mr, NULL, NULL, NULL, NULL, kc_rigid) == PW_OK,
+             "assemble rigid");
     for (size_t wh = 0; wh < 8; wh++) {
         contact_row(m, wh, g + wh * n);
     }
@@ -984,8 +1009,8 @@ static void test_lumped_twin(pw_context *ctx)
     double f_rigid = 0, f_lumped = 0, pk_r = 0, pk_l = 0;
     for (double f = 20; f <= 400; f += 0.25) {
         double complex gr = 0, gl = 0;
-        lumped_frf(mr, M, K, C, g, NULL, 2 * PI * f, NULL, NULL, &gr);
-        lumped_frf(m, M, K, C, g, &tm, 2 * PI * f, NULL, NULL, &gl);
+        lumped_frf(mr, M, K, C, g, kc_rigid, NULL, 2 * PI * f, NULL, NULL, &gr);
+        lumped_frf(m, M, K, C, g, kc, &tm, 2 * PI * f, NULL, NULL, &gl);
         double ar = cabs(gr), al = cabs(gl);
         if (ar > pk_r) {
             pk_r = ar;
@@ -1012,7 +1037,7 @@ static void test_lumped_twin(pw_context *ctx)
     for (int k = 0; k < 4; k++) {
         double w = 2 * PI * freqs[k];
         double V = w * R0 / orders[k];
-        double complex dN = amp * lumped_frf(m, M, K, C, g, &tm, w, X, Z, NULL);
+        double complex dN = amp * lumped_frf(m, M, K, C, g, kc, &tm, w, X, Z, NULL);
         pw_sim_config cfg;
         pw_sim_config_init(&cfg);
         cfg.speed_mps = V;

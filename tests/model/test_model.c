@@ -3,8 +3,10 @@
  * public API: analytic 1-DOF, 2-DOF and lumped-chain frequencies, bounce-pitch lever-arm
  * coupling, flexible-mode coupling, series and Maxwell elements, damped 1-DOF, M- and
  * K-orthogonality, Hertz stiffness against closed forms and scipy, parameter paths, located
- * errors, allocation-failure injection and the paper's Table 1 for the default model.
+ * errors, allocation-failure injection, the paper's Table 1 for the default model, and one
+ * model shared read-only by threads.
  */
+#define _POSIX_C_SOURCE 200809L
 #include "polywear/contact.h"
 #include "polywear/model.h"
 
@@ -12,9 +14,32 @@
 
 #include <complex.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* Static load [N] and linearised Hertz stiffness [N/m] of wheel w, from an assembly (the
+ * model itself holds no assembly results). NaN if the assembly fails. */
+static double model_wheel_static(pw_context *ctx, const pw_model *m, size_t w, int stiffness)
+{
+    size_t nw = pw_model_wheel_count(m);
+    double load[64], k[64];
+    if (w >= nw || nw > 64 || pw_model_assemble(ctx, m, NULL, NULL, NULL, load, k) != PW_OK) {
+        return NAN;
+    }
+    return stiffness ? k[w] : load[w];
+}
+
+static double model_wheel_load(pw_context *ctx, const pw_model *m, size_t w)
+{
+    return model_wheel_static(ctx, m, w, 0);
+}
+
+static double model_contact_stiffness(pw_context *ctx, const pw_model *m, size_t w)
+{
+    return model_wheel_static(ctx, m, w, 1);
+}
 
 #define PI 3.14159265358979323846
 
@@ -264,7 +289,7 @@ static void test_flexible(pw_context *ctx)
                  pw_modal_mode(md, 0)->label);
         PW_CHECK(strcmp(pw_model_dof_name(m, 1), "ws.bend") == 0, "dof name");
         /* Static load: the wheelset weight on two wheels. */
-        PW_CHECK_TOL(pw_model_wheel_load(m, 0), 0.5 * mass * 9.80665, 1e-12, 0, "wheel load");
+        PW_CHECK_TOL(model_wheel_load(ctx, m, 0), 0.5 * mass * 9.80665, 1e-12, 0, "wheel load");
     }
     pw_modal_destroy(md);
     pw_model_destroy(m);
@@ -281,7 +306,7 @@ static void test_flexible(pw_context *ctx)
     if (m) {
         double Es = E / (2 * (1 - nu * nu));
         double delta = cbrt(9 * N * N / (16 * R * Es * Es));
-        PW_CHECK_TOL(pw_model_contact_stiffness(m, 0), 1.5 * N / delta, 1e-10, 0,
+        PW_CHECK_TOL(model_contact_stiffness(ctx, m, 0), 1.5 * N / delta, 1e-10, 0,
                      "Hertz circular k = 3N/(2 delta)");
     }
     pw_model_destroy(m);
@@ -310,7 +335,7 @@ static void test_flexible(pw_context *ctx)
                  young, pois, rr, curv, load, rw);
         m = load_text(ctx, text);
         if (m) {
-            PW_CHECK_TOL(pw_model_contact_stiffness(m, 0), kref, 1e-9, 0, "Hertz row %d", rows);
+            PW_CHECK_TOL(model_contact_stiffness(ctx, m, 0), kref, 1e-9, 0, "Hertz row %d", rows);
         }
         pw_model_destroy(m);
         rows++;
@@ -451,7 +476,7 @@ static void test_default_model(pw_context *ctx)
      * phi_i^T K phi_j = w_i^2 delta_ij). */
     size_t n = pw_model_dof_count(m);
     double *M = calloc(n * n, sizeof *M), *K = calloc(n * n, sizeof *K);
-    PW_CHECK(pw_model_assemble(ctx, m, M, K, NULL) == PW_OK, "assemble");
+    PW_CHECK(pw_model_assemble(ctx, m, M, K, NULL, NULL, NULL) == PW_OK, "assemble");
     double worst_m = 0, worst_k = 0;
     for (size_t i = 0; i < n; i++) {
         const double *pi = pw_modal_shape(md, i);
@@ -481,7 +506,7 @@ static void test_default_model(pw_context *ctx)
     /* Static loads: total weight on 8 wheels. */
     double total = 0;
     for (size_t w = 0; w < 8; w++) {
-        total += pw_model_wheel_load(m, w);
+        total += model_wheel_load(ctx, m, w);
     }
     PW_CHECK_TOL(total, (28000.0 + 2 * 287.2 + 2 * 1500.0 + 4 * 1100.0) * 9.80665, 1e-10, 0,
                  "sum of wheel loads");
@@ -490,14 +515,14 @@ static void test_default_model(pw_context *ctx)
      * implementation of the same theory, lib/contact). */
     pw_hertz_input hin;
     pw_hertz_input_init(&hin);
-    hin.normal_force = pw_model_wheel_load(m, 0);
+    hin.normal_force = model_wheel_load(ctx, m, 0);
     hin.wheel_rolling_radius = 0.365;
     hin.rail_crown_radius = 0.3;
     hin.youngs_modulus = 2.1e11;
     hin.poisson_ratio = 0.28;
     pw_hertz_result hz;
     PW_CHECK(pw_hertz_solve(ctx, &hin, &hz) == PW_OK, "pw_hertz_solve");
-    PW_CHECK_TOL(pw_model_contact_stiffness(m, 0), hz.normal_stiffness, 1e-9, 0,
+    PW_CHECK_TOL(model_contact_stiffness(ctx, m, 0), hz.normal_stiffness, 1e-9, 0,
                  "Hertz: model vs lib/contact");
 
     /* YAML templates: bogie_frame_2 merges bogie_frame_1 (<<: *frame1) and overrides cog. */
@@ -583,9 +608,9 @@ static void test_manchester(pw_context *ctx)
         return;
     }
     for (size_t w = 0; w < 8; w++) {
-        PW_CHECK_TOL(pw_model_wheel_load(m, w), wheel_load, 1e-10, 0, "Manchester wheel %zu load",
+        PW_CHECK_TOL(model_wheel_load(ctx, m, w), wheel_load, 1e-10, 0, "Manchester wheel %zu load",
                      w);
-        PW_CHECK_TOL(pw_model_contact_stiffness(m, w), k_hertz, 1e-9, 0,
+        PW_CHECK_TOL(model_contact_stiffness(ctx, m, w), k_hertz, 1e-9, 0,
                      "Manchester wheel %zu Hertz stiffness", w);
     }
     pw_modal *md = run_modal(ctx, m, 0);
@@ -863,6 +888,97 @@ static void test_alloc_failures(void)
     PW_CHECK(ok_seen && failures > 20, "injection reached success after %d failures", failures);
 }
 
+/* One const model shared by threads: each thread has its own context and modal object and
+ * runs the damped analysis at speed several times; every thread must get exactly the serial
+ * result (assembly reads the model only), and the static loads the modal object reports must
+ * be those of pw_model_assemble. */
+typedef struct {
+    const pw_model *model;
+    double freq[64], zeta[64], load[8];
+    size_t n;
+    int ok;
+} shared_job;
+
+static void *shared_worker(void *arg)
+{
+    shared_job *job = arg;
+    pw_context *ctx = pw_context_create();
+    pw_modal_config cfg;
+    pw_modal_config_init(&cfg);
+    cfg.damped = 1;
+    cfg.speed_mps = 85 / 3.6;
+    pw_modal *md = NULL;
+    job->ok = ctx && pw_modal_create(ctx, job->model, &cfg, &md) == PW_OK;
+    for (int rep = 0; job->ok && rep < 3; rep++) {
+        job->ok = pw_modal_execute(md, job->model) == PW_OK;
+    }
+    if (job->ok) {
+        job->n = pw_modal_damped_count(md) < 64 ? pw_modal_damped_count(md) : 64;
+        for (size_t i = 0; i < job->n; i++) {
+            job->freq[i] = pw_modal_damped_mode(md, i)->frequency_hz;
+            job->zeta[i] = pw_modal_damped_mode(md, i)->damping_ratio;
+        }
+        for (size_t w = 0; w < 8; w++) {
+            job->load[w] = pw_modal_wheel_load(md, w);
+        }
+    }
+    pw_modal_destroy(md);
+    pw_context_destroy(ctx);
+    return NULL;
+}
+
+static void test_shared_model(pw_context *ctx)
+{
+    pw_model *m = NULL;
+    if (pw_model_load(ctx, PW_SOURCE_DIR "/data-samples/models/metro-lim.yaml", &m) != PW_OK) {
+        PW_CHECK(0, "load metro-lim.yaml: %s", pw_context_message(ctx));
+        return;
+    }
+    PW_CHECK(pw_model_wheel_count(m) == 8, "8 wheels, got %zu", pw_model_wheel_count(m));
+    double load[8], kc[8];
+    PW_CHECK(pw_model_assemble(ctx, m, NULL, NULL, NULL, load, kc) == PW_OK, "assemble");
+    shared_job serial = {.model = m}, par[3];
+    shared_worker(&serial);
+    PW_CHECK(serial.ok && serial.n > 10, "serial damped modes %zu", serial.n);
+    pthread_t th[3];
+    int started[3];
+    for (int t = 0; t < 3; t++) {
+        par[t] = (shared_job){.model = m};
+        started[t] = pthread_create(&th[t], NULL, shared_worker, &par[t]) == 0;
+    }
+    for (int t = 0; t < 3; t++) {
+        if (started[t]) {
+            pthread_join(th[t], NULL);
+        }
+        PW_CHECK(started[t] && par[t].ok && par[t].n == serial.n, "thread %d", t);
+        int same = 1;
+        for (size_t i = 0; i < serial.n && i < par[t].n; i++) {
+            same &= par[t].freq[i] == serial.freq[i] && par[t].zeta[i] == serial.zeta[i];
+        }
+        for (size_t w = 0; w < 8; w++) {
+            same &= par[t].load[w] == serial.load[w];
+        }
+        PW_CHECK(same, "thread %d: the modes of a shared model are the serial ones bit for bit", t);
+    }
+    for (size_t w = 0; w < 8; w++) {
+        PW_CHECK(serial.load[w] == load[w], "wheel %zu: modal load %.17g, assembly %.17g", w,
+                 serial.load[w], load[w]);
+        PW_CHECK(kc[w] > 1e8 && kc[w] < 1e10, "wheel %zu: contact stiffness %g N/m", w, kc[w]);
+    }
+    /* Before any execution a modal object reports NaN, and out of range always. */
+    pw_modal_config cfg;
+    pw_modal_config_init(&cfg);
+    pw_modal *md = NULL;
+    if (pw_modal_create(ctx, m, &cfg, &md) == PW_OK) {
+        PW_CHECK(isnan(pw_modal_wheel_load(md, 0)), "NaN before execute");
+        PW_CHECK(pw_modal_execute(md, m) == PW_OK, "execute");
+        PW_CHECK(isnan(pw_modal_contact_stiffness(md, 8)), "NaN out of range");
+        PW_CHECK(pw_modal_contact_stiffness(md, 3) == kc[3], "modal stiffness = assembly");
+    }
+    pw_modal_destroy(md);
+    pw_model_destroy(m);
+}
+
 int main(void)
 {
     pw_context *ctx = pw_context_create();
@@ -877,6 +993,7 @@ int main(void)
     test_default_stability(ctx);
     test_manchester(ctx);
     test_track_section(ctx);
+    test_shared_model(ctx);
     test_errors(ctx);
     test_alloc_failures();
     pw_context_destroy(ctx);

@@ -238,7 +238,8 @@ typedef struct pw_sim pw_sim;
  * and buffers. The model is not referenced afterwards. Wheels start round. PW_EINVAL for a
  * bad config (field named), PW_EDATA for a model without wheelsets, PW_EEXTERNAL for a
  * SUNDIALS failure (its flag name in the message). */
-pw_status pw_sim_create(pw_context *ctx, pw_model *model, const pw_sim_config *cfg, pw_sim **out);
+pw_status pw_sim_create(pw_context *ctx, const pw_model *model, const pw_sim_config *cfg,
+                        pw_sim **out);
 
 /* Set the circumferential profile of wheel w: radius deviation [m] on the uniform grid
  * theta_k = 2 pi k / n (k = 0..n-1), 8 <= n <= max_profile_points, |r| < 0.05 m. Between the

@@ -112,16 +112,18 @@ size_t pw_model_sensor_count(const pw_model *model);
 const char *pw_model_sensor_name(const pw_model *model, size_t i);
 pw_status pw_model_sensor_row(pw_context *ctx, const pw_model *model, size_t i, double *row);
 
-/* Static vertical wheel load [N] and linearised Hertz normal stiffness [N/m] of wheel w
- * (wheelset w/2, left for even w, right for odd) from the last assembly; NaN before one. */
-double pw_model_wheel_load(const pw_model *model, size_t w);
-double pw_model_contact_stiffness(const pw_model *model, size_t w);
+/* Number of wheels: 2 per wheelset; wheel w is on wheelset w/2, left for even w, right for odd. */
+size_t pw_model_wheel_count(const pw_model *model);
 
 /* Assemble the linear matrices about static equilibrium: M, K (undamped: series stiffnesses
  * combined with their element spring, Maxwell dampers contribute no stiffness) and C (n x n
- * each, row-major, caller-allocated; any may be NULL). Computes the static wheel loads and
- * the linearised Hertz stiffness k_H = 3N/(2 delta). Allocates scratch internally. */
-pw_status pw_model_assemble(pw_context *ctx, pw_model *model, double *M, double *K, double *C);
+ * each, row-major, caller-allocated; any may be NULL), and the static vertical wheel loads
+ * [N] and linearised Hertz normal stiffnesses k_H = 3N/(2 delta) [N/m] (wheel_count values
+ * each; either may be NULL). The model is only read: several threads may assemble one model
+ * at once (a change of parameters, pw_model_set_param, must not run at the same time).
+ * Allocates scratch internally. */
+pw_status pw_model_assemble(pw_context *ctx, const pw_model *model, double *M, double *K, double *C,
+                            double *wheel_load, double *contact_stiffness);
 
 /* ---- Modal analysis -------------------------------------------------------------------- */
 
@@ -160,7 +162,12 @@ pw_status pw_modal_create(pw_context *ctx, const pw_model *model, const pw_modal
 /* Assemble and solve (no allocation): undamped K phi = w^2 M phi with LAPACKE_dsygv, and
  * with cfg->damped the first-order problem (Maxwell series elements as internal coordinates)
  * with LAPACKE_dgeev. A singular stiffness (a mechanism) is PW_EDATA naming the DOF. */
-pw_status pw_modal_execute(pw_modal *modal, pw_model *model);
+pw_status pw_modal_execute(pw_modal *modal, const pw_model *model);
+
+/* Static vertical load [N] and linearised Hertz normal stiffness [N/m] of wheel w at the last
+ * pw_modal_execute (NaN before one, or for w >= pw_model_wheel_count). */
+double pw_modal_wheel_load(const pw_modal *modal, size_t w);
+double pw_modal_contact_stiffness(const pw_modal *modal, size_t w);
 
 /* Undamped modes, ascending frequency. */
 size_t pw_modal_count(const pw_modal *modal);
