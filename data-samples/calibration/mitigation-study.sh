@@ -1,6 +1,6 @@
 #!/bin/sh
 # mitigation-study.sh — what the model says about the paper's mitigation (motor-suspension
-# vertical stiffness +150 % raises the motor frequency by about 22.5 %; DESIGN.md §6).
+# vertical stiffness +150 % raises the motor frequency by about 22.5 %; docs/design.md §7).
 #
 # In metro-lim.yaml the hanger bushings are the only compliance of the motor suspension, so
 # kz x 2.5 gives +45 % (docs/modes.md). Here a compliance in series with the bushings (the

@@ -5,7 +5,7 @@
 # stiffness kept at the paper's 1.2 MN/m per axle box (4 parameters, 4 targets: well posed).
 # Original description: calibrate the default metro model (Table 1 of Fu, Bruni & Luo) to
 # the bogie PSD peaks the paper measured on worn wheels at 80-85 km/h: frame roll 10.4 Hz,
-# frame bounce 20.9 Hz, frame yaw 31.1 Hz, motor bounce 41.4 Hz (shared/DESIGN.md §4).
+# frame bounce 20.9 Hz, frame yaw 31.1 Hz, motor bounce 41.4 Hz (docs/design.md §7).
 # Run:  polywear calibrate data-samples/calibration/paper-bogie-peaks.yaml \
 #           -o calibrated.yaml --report report.yaml --plot convergence.png
 # Results and their reading (which parameters moved, identifiability): docs/calibration.md.

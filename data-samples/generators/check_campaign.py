@@ -28,7 +28,7 @@ RUNS = [("m01", "run-m01.csv"), ("m02", "run-m02.csv"), ("m06", "run-m06.csv")]
 
 
 def b_v(f):
-    """Sperling rational weighting, vertical (DESIGN.md section 3)."""
+    """Sperling rational weighting, vertical (docs/ride.md)."""
     f2 = f * f
     num = 1.911 * f2 + (0.25 * f2) ** 2
     den = (1 - 0.277 * f2) ** 2 + (1.563 * f - 0.0368 * f2 * f) ** 2

@@ -4,7 +4,7 @@
 # rail plane; markers are relative to their body's CoG, `at` points are vehicle coordinates).
 #
 # Where the numbers come from (tags used below):
-#   [paper]    given in the paper or its summary in shared/DESIGN.md
+#   [paper]    given in the paper (its numbers are summarised in docs/design.md §7)
 #   [typical]  typical metro value (order of magnitude from published metro/LIM vehicle data;
 #              no value of this vehicle is published)
 #   [derived]  derived from a Table 1 target frequency (see docs/modes.md, "Model building";

@@ -31,7 +31,7 @@ CHANNELS = [  # CSV column, campaign channel name, factor to m/s^2, Sperling dir
 
 
 def sperling_weight(f, direction):
-    """Sperling rational weighting B_v (DESIGN.md section 3); B_l = 1.25 B_v."""
+    """Sperling rational weighting B_v (docs/ride.md); B_l = 1.25 B_v."""
     f2 = f * f
     num = 1.911 * f2 + (0.25 * f2) ** 2
     den = (1.0 - 0.277 * f2) ** 2 + (1.563 * f - 0.0368 * f2 * f) ** 2

@@ -261,7 +261,7 @@ is_png() {
 # ---- independent references ------------------------------------------------------------------
 
 # wz_ref A F K: prints Sperling's ride index of a pure sine of amplitude A [m/s^2] at F [Hz],
-# Wz = (100 A B(F))^0.3 with the vertical weighting B_v(f) of DESIGN.md §3 scaled by K (K = 1:
+# Wz = (100 A B(F))^0.3 with the vertical weighting B_v(f) of docs/ride.md scaled by K (K = 1:
 # vertical, K = 1.25: lateral, B_l = 1.25 B_v), printed with %.10g.
 wz_ref() {
     awk -v a="$1" -v f="$2" -v k="$3" 'BEGIN {

@@ -40,7 +40,7 @@ awk 'BEGIN { pi = 3.14159265358979; print "time_s,acc_z,acc_y,speed_kmh";
              for (i = 0; i < 6000; i++) { t = i / 200;
                  printf "%.6f,%.9g,%.9g,36\n", t, 0.2385 * sin(2 * pi * 3.37 * t + 0.4),
                         0.1127 * sin(2 * pi * 7.9 * t + 1.3) } }' >sine.csv
-# Wz of the two sines: wz_ref of lib.sh (B_v(f) of DESIGN.md §3, B_l = 1.25 B_v).
+# Wz of the two sines: wz_ref of lib.sh (B_v(f) of docs/ride.md, B_l = 1.25 B_v).
 ref_z=$(wz_ref 0.2385 3.37 1)
 ref_y=$(wz_ref 0.1127 7.9 1.25)
 for method in rms lines; do

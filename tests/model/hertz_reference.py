@@ -3,7 +3,7 @@
 
 Independent of the C code: scipy's complete elliptic integrals (scipy.special.ellipk/ellipe
 take the parameter m = e^2) and brentq for the eccentricity. Hertz (Johnson, Contact
-Mechanics, 1985, eqs. 3.63-3.66; DESIGN.md section 5):
+Mechanics, 1985, eqs. 3.63-3.66; docs/contact.md, "Hertz normal contact"):
   A = 1/(2 R_w), B = (1/R'_w + 1/R'_r)/2, B/A = (E(e)/g^2 - K(e))/(K(e) - E(e)), g = b/a,
   a^3 = 3 N E(e) / (2 pi g^2 (A+B) E*), E* = E/(2(1-nu^2)), delta = 3 N K(e)/(2 pi a E*).
 Run: /usr/bin/python3 tests/model/hertz_reference.py > tests/model/hertz_reference.csv
