@@ -1,5 +1,5 @@
 # table1-derivation.yaml — how the [derived] bogie-frame values of metro-lim.yaml were found
-# when its wheelsets got their lateral and yaw DOFs (issue 3): the four Table 1 frame modes
+# for wheelsets with lateral and yaw DOFs: the four Table 1 frame modes
 # of Fu, Bruni & Luo (roll 11.1, bounce 22.0, yaw 32.5, lateral 33.2 Hz) as exact targets,
 # one parameter per target (docs/modes.md, "Model building"). Run on the committed model it
 # finds factors within 0.1 % of 1 (its values are this solution rounded to 4 digits);

@@ -1,15 +1,15 @@
 #!/bin/sh
 # test_calib_synth.sh — the calibration twin experiment through a synthesised campaign
-# (issue 4), end to end: data-samples/calibration/synth-twin/run.sh runs `polywear synth` on
+# end to end: data-samples/calibration/synth-twin/run.sh runs `polywear synth` on
 # the "true" vehicle (motor hanger kz x 0.90, frame mass x 1.07, primary kz x 1.10), `polywear
 # peaks`, and `polywear calibrate` of the NOMINAL model; this test checks the recovered factors.
 # Usage (ctest): sh test_calib_synth.sh POLYWEAR_BINARY SOURCE_DIR WORK_DIR     (about 20 s)
 #
-# Tolerances = 2 x the errors measured with the former guided-wheelset model (docs/calibration.md,
+# Tolerances = 2 x the errors measured with guided wheelsets (docs/calibration.md,
 # "Twin experiment through a synthesised campaign"): hanger -0.18 % (three seeds: -0.18..-0.29 %)
 # -> 0.6 %; primary kz +3.5 % -> 7 %; frame mass -5.7 % -> 11.5 %. With wheelset lateral/yaw
-# DOFs (issue 3) the committed case gives -0.18 %, +0.13 %, -8.4 % (three seeds: hanger
-# -0.18..-0.30 %, kz +0.1..+4.9 %, mass -3.9..-12.8 %); the tolerances were kept, not widened.
+# DOFs the committed case gives -0.18 %, +0.13 %, -8.4 % (three seeds: hanger
+# -0.18..-0.30 %, kz +0.1..+4.9 %, mass -3.9..-12.8 %); they fit inside those tolerances.
 # The frame mass is the poorly determined
 # parameter (heavily damped bounce, see the doc): its uncalibrated error (-6.5 %) lies inside
 # its tolerance, so for it only the bound is asserted; for the hanger (uncalibrated +11.1 %)

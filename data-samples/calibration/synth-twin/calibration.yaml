@@ -11,7 +11,7 @@
 # motor bounce on the frame) are dropped with a warning. Results: README.md here and
 # docs/calibration.md, "Twin experiment through a synthesised campaign".
 calibration: synth-twin
-description: "nominal metro-lim vs the peaks of a synthesised campaign (issue 4 twin experiment)"
+description: "nominal metro-lim vs the peaks of a synthesised campaign (twin experiment)"
 model: ../../models/metro-lim.yaml
 
 peaks:

@@ -1,6 +1,6 @@
 #!/bin/sh
 # run.sh — the calibration twin experiment through a synthesised campaign, end to end
-# (issue 4; results in README.md here and docs/calibration.md):
+# (results in README.md here and docs/calibration.md):
 #   1. build polywear (skipped when POLYWEAR names a binary),
 #   2. polywear synth spec.yaml: the metro model with motor hanger kz x 0.90, frame mass
 #      x 1.07, primary kz x 1.10, three station runs over a random track (about 15-20 s),

@@ -1,5 +1,5 @@
 # spec.yaml — the "true" vehicle of the calibration twin experiment through a synthesised
-# campaign (issue 4): the default metro model with three known parameter factors,
+# campaign: the default metro model with three known parameter factors,
 #   elements.motor_hanger.kz   27.74e6 N/m x 0.90 = 24.966e6 N/m
 #   bodies.bogie_frame_*.mass  287.2 kg    x 1.07 = 307.304 kg (both frames)
 #   elements.primary.kz        1.2e6 N/m   x 1.10 = 1.32e6 N/m
