@@ -44,7 +44,7 @@ bodies:
     ixx: 56800.0                  # [S2,S3]
     iyy: 1.97e6                   # [S1,S2,S3]
     izz: 1.97e6                   # [S2,S3]
-    cog: [0.0, 0.0, 1.8]          # height 1.8 m [S2,S3] (was 2.0, from memory)
+    cog: [0.0, 0.0, 1.8]          # height 1.8 m [S2,S3] (the unchecked first value was 2.0)
     dofs: [y, z, roll, pitch, yaw]
   bogie_front:
     mass: 2615.0                  # [S1,S2,S3]
@@ -109,7 +109,7 @@ elements:
   primary:
     description: "primary suspension, per axle box"
     kx: 31.391e6                  # [S2,S3]
-    ky: 3.884e6                   # [S2,S3] (was 3.69e6, from memory)
+    ky: 3.884e6                   # [S2,S3] (the unchecked first value was 3.69e6)
     kz: 1.22e6                    # [S2,S3,S4]; [S1] rounds to 1.2e6
     cx: 15.0e3                    # [S2,S3]
     cy: 2.0e3                     # [S2,S3]
