@@ -204,7 +204,7 @@ same_text in.yaml "old info" "info: description untouched"
 rmdir in.yaml.yaml
 no_temporaries . "modes/contact/info failures"
 
-# -o /dev/null: written in place, no sidecar, exit 0 (was 73: "no sidecar" taken as failure).
+# -o /dev/null: written in place, no sidecar, exit 0 (a target without a sidecar is not a failure).
 expect 0 "modes -o /dev/null" -- "$PW" modes "$MODEL" -o /dev/null
 expect 0 "info -o /dev/null" -- "$PW" info "$C" -o /dev/null
 expect 0 "contact -o /dev/null" -- "$PW" contact --normal-force 100e3 --wheel-radius 0.46 \
