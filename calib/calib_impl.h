@@ -63,6 +63,7 @@ struct pw_calib {
     pw_calib_progress_fn progress;
     void *progress_user;
     size_t progress_every;
+    pw_status stop_status; /* the progress callback's status that stopped the run */
     /* optimiser state */
     double *x_best, *x_tmp;
     double best_j;

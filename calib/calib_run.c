@@ -525,10 +525,14 @@ pw_status pw_calib_set_config(pw_calib *cal, const pw_calib_config *cfg)
     return PW_OK;
 }
 
-void pw_calib_set_progress(pw_calib *cal, pw_calib_progress_fn fn, void *user, size_t every)
+void pw_calib_set_progress_fn(pw_calib *cal, pw_calib_progress_fn fn, void *user)
 {
     cal->progress = fn;
     cal->progress_user = user;
+}
+
+void pw_calib_set_progress_every(pw_calib *cal, size_t every)
+{
     cal->progress_every = every ? every : 100;
 }
 
@@ -541,8 +545,10 @@ static void report_progress(pw_calib *cal)
     }
     pw_calib_progress p = {cal->stage, cal->stage_evals, cal->stage_budget, cal->n_hist,
                            cal->best_j};
-    if (cal->progress(cal->progress_user, &p) != 0) {
+    pw_status st = cal->progress(cal->progress_user, &p);
+    if (st != PW_OK && !cal->stop_requested) {
         cal->stop_requested = 1;
+        cal->stop_status = st;
         if (cal->opt) {
             nlopt_force_stop((nlopt_opt)cal->opt);
         }
@@ -706,6 +712,7 @@ pw_status pw_calib_run(pw_calib *cal)
     cal->n_hist = 0;
     cal->best_j = INFINITY;
     cal->stop_requested = 0;
+    cal->stop_status = PW_OK;
     cal->sum.failed_evals = cal->sum.lost_modes = 0;
     cal->sum.evals_global = cal->sum.evals_local = 0;
     cal->global_result[0] = cal->local_result[0] = '\0';
@@ -739,6 +746,9 @@ pw_status pw_calib_run(pw_calib *cal)
     }
     cal->sum.objective_after = cal->best_j;
     cal->sum.stopped = cal->stop_requested;
+    if (st == PW_OK && cal->stop_requested) {
+        st = cal->stop_status; /* the progress callback's status */
+    }
     cal->sum.wall_time_s = now_s() - t0;
     cal->ran = 1;
     cal->analysed = 0;

@@ -337,6 +337,44 @@ int cli_stream_runs(pw_context *ctx, const pw_campaign *campaign, const size_t *
  * text, 0 on success. */
 int cli_parse_polygon(const char *cmd, const char *text, pw_polygon *p);
 
+/* ---- simulation settings (cli_sim.c) -----------------------------------------------------
+ * Every simulation setting is a row of the tables of lib/dynamics; an option such as --rtol is
+ * an alias of its key (solver.rtol), --set KEY=VALUE reaches any key, and the settings given
+ * explicitly are remembered so that a preset only fills the others. */
+#define CLI_SIM_MAX_EXPLICIT 128
+
+typedef struct {
+    const char *cmd;
+    pw_sim_config *cfg;
+    const pw_setting *explicit_rows[CLI_SIM_MAX_EXPLICIT];
+    size_t n_explicit;
+} cli_sim;
+
+/* An option of a command that sets one table key; arg is the value's placeholder in --help
+ * (NULL for an option without a value). */
+typedef struct {
+    const char *option;
+    const char *arg;
+    const char *key;
+} cli_sim_alias;
+
+void cli_sim_init(cli_sim *s, const char *cmd, pw_sim_config *cfg);
+/* Set key from text (the row's input unit) for option opt; 0 or a printed usage error. */
+int cli_sim_set(cli_sim *s, const char *opt, const char *key, const char *text);
+/* --set KEY=VALUE. */
+int cli_sim_set_option(cli_sim *s, const char *assignment);
+int cli_sim_is_explicit(const cli_sim *s, const char *key);
+/* Copy every field of `preset` whose key was not set explicitly. */
+void cli_sim_apply_under(cli_sim *s, const pw_sim_config *preset);
+/* --help lines of the aliases (help, range and default from the table), --set and
+ * --list-settings. */
+void cli_sim_help(FILE *f, const cli_sim_alias *aliases, size_t n);
+/* Every setting of every part (--list-settings). */
+void cli_sim_list_settings(FILE *f);
+/* The sidecar lines "KEY: VALUE" of every part (the speed part only with with_speed); -1 when a
+ * part does not fit the line buffer. */
+int cli_sim_sidecar(FILE *f, const pw_sim_config *cfg, int with_speed);
+
 /* Subcommands: each returns a sysexits code. */
 int cmd_info(int argc, char **argv);
 int cmd_analyze(int argc, char **argv);

@@ -57,7 +57,7 @@ static void usage(FILE *f)
             "             -o calibrated.yaml --report report.yaml --plot convergence.png\n");
 }
 
-static int progress(void *user, const pw_calib_progress *p)
+static pw_status progress(void *user, const pw_calib_progress *p)
 {
     (void)user;
     if (cli_verbosity >= 1) {
@@ -65,7 +65,7 @@ static int progress(void *user, const pw_calib_progress *p)
         snprintf(what, sizeof what, "%s stage, best J %.3e", p->stage, p->best_objective);
         cli_progress(what, (double)p->evals, (double)p->budget);
     }
-    return 0;
+    return PW_OK;
 }
 
 static void iso_now(char *buf, size_t size)
@@ -253,7 +253,8 @@ int cmd_calibrate(int argc, char **argv)
         goto cleanup;
     }
     /* a bar on a TTY; otherwise a line every 500 evaluations (and one per stage end) */
-    pw_calib_set_progress(cal, progress, NULL, isatty(STDERR_FILENO) ? 10 : 500);
+    pw_calib_set_progress_fn(cal, progress, NULL);
+    pw_calib_set_progress_every(cal, isatty(STDERR_FILENO) ? 10 : 500);
     pw_status st = pw_calib_run(cal);
     cli_progress_end();
     if (st != PW_OK || pw_calib_analyse(cal) != PW_OK) {

@@ -44,55 +44,58 @@ enum {
     OPT_TRACK_COMPONENTS,
     OPT_PRESET,
     OPT_FAST_MATH,
-    OPT_ATOL_OMEGA
+    OPT_ATOL_OMEGA,
+    OPT_SET,
+    OPT_LIST_SETTINGS
+};
+
+/* Options that set one simulation setting: their --help lines come from the settings tables. */
+static const cli_sim_alias aliases[] = {
+    {"--contact", "M", "contact.model"},
+    {"--output-contact", "M", "contact.output_model"},
+    {"--method", "M", "solver.method"},
+    {"--dt-out", "S", "output.dt_s"},
+    {"--rtol", "X", "solver.rtol"},
+    {"--atol", "X", "solver.atol"},
+    {"--atol-omega-ref", "W", "solver.atol_omega_ref"},
+    {"--fast-math", NULL, "solver.fast_math"},
+    {"--ramp", "S", "profile.ramp_s"},
+    {"--track-components", "LIST", "track.components"},
+    {"--track-seed", "N", "track.seed"},
+    {"--track-length", "M", "track.length_m"},
 };
 
 static void usage(FILE *f)
 {
     fprintf(
+        f, "Usage: polywear simulate MODEL.yaml --speed KMH --duration S [options]\n"
+           "Time integration of the vehicle model with nonlinear Hertz contact and creep forces\n"
+           "on out-of-round wheels (docs/dynamics.md). Writes a time-history CSV.\n\n"
+           "  --speed KMH              forward speed [km/h], 0..540 (required)\n"
+           "  --duration S             simulated time [s], > 0 (required)\n"
+           "  --polygon N:DEPTH_MM[:PHASE_DEG]  add r += depth cos(N theta - phase) to every\n"
+           "                           wheel (depth = harmonic amplitude = (max-min)/2 of a\n"
+           "                           pure order); repeatable\n"
+           "  --wheel-profile FILE     measured OOR CSV (angle_deg|angle_rad|arc_m and\n"
+           "                           deviation_mm|deviation_um|deviation_m, as `roughness`)\n"
+           "                           for every wheel, as its first --harmonics orders\n"
+           "  --harmonics N            orders kept from --wheel-profile, 1..500 (default 100)\n"
+           "  --fastsim-grid NXxNY     FASTSIM grid in the equations, 1..1000 each (default\n"
+           "                           12x12; contact.fastsim_nx, contact.fastsim_ny)\n"
+           "  --output-fastsim-grid NXxNY  FASTSIM grid at the outputs (default 20x20)\n"
+           "  --preset wear            the wear preset (docs/dynamics.md): rtol 1e-5, atol\n"
+           "                           1e-9, --atol-omega-ref 1570.8, --fast-math, polach +\n"
+           "                           fastsim 20x20 at the outputs; about twice as fast,\n"
+           "                           P within 2e-4 (smooth rail) .. 4e-3 (rough) of its range\n"
+           "                           of the defaults; settings given explicitly win\n"
+           "  --track-irregularity low|high|AV  track irregularity: German spectra, low (A_v\n"
+           "                           4.032e-7, A_a 2.119e-7 m rad) or high (1.080e-6, 6.125e-7)\n"
+           "                           disturbance, or A_v (A_a on the log-log line through\n"
+           "                           both); default none (smooth rail)\n"
+           "  --track-wavelengths MIN:MAX  wavelength band [m] (default 1:120)\n");
+    cli_sim_help(f, aliases, sizeof aliases / sizeof *aliases);
+    fprintf(
         f,
-        "Usage: polywear simulate MODEL.yaml --speed KMH --duration S [options]\n"
-        "Time integration of the vehicle model with nonlinear Hertz contact and creep forces\n"
-        "on out-of-round wheels (docs/dynamics.md). Writes a time-history CSV.\n\n"
-        "  --speed KMH              forward speed [km/h], 0..540 (required)\n"
-        "  --duration S             simulated time [s], > 0 (required)\n"
-        "  --polygon N:DEPTH_MM[:PHASE_DEG]  add r += depth cos(N theta - phase) to every\n"
-        "                           wheel (depth = harmonic amplitude = (max-min)/2 of a\n"
-        "                           pure order); repeatable\n"
-        "  --wheel-profile FILE     measured OOR CSV (angle_deg|angle_rad|arc_m and\n"
-        "                           deviation_mm|deviation_um|deviation_m, as `roughness`)\n"
-        "                           for every wheel, as its first --harmonics orders\n"
-        "  --harmonics N            orders kept from --wheel-profile, 1..500 (default 100)\n"
-        "  --contact M              tangential model in the equations: polach (default),\n"
-        "                           fastsim, linear (Kalker + Shen-Hedrick-Elkins), none\n"
-        "  --output-contact M       model re-solved at the output samples for the recorded\n"
-        "                           forces and powers: fastsim (default), polach, linear,\n"
-        "                           none, same (= --contact)\n"
-        "  --fastsim-grid NXxNY     FASTSIM grid in the equations (default 12x12)\n"
-        "  --output-fastsim-grid NXxNY  FASTSIM grid at the outputs (default 20x20)\n"
-        "  --method M               arkode (explicit adaptive RK, default) or cvode (BDF)\n"
-        "  --dt-out S               output step [s] (default 1e-4)\n"
-        "  --rtol X, --atol X       integrator tolerances (default 1e-6, 1e-10)\n"
-        "  --atol-omega-ref W       per-state absolute tolerances: atol for displacements,\n"
-        "                           atol*W for velocities, W [rad/s] (e.g. 1570.8 = 2 pi\n"
-        "                           250 Hz); default 0 = one atol for every state\n"
-        "  --fast-math              algebraically equal but faster forms in the equations\n"
-        "                           (results differ at the level of the integration error)\n"
-        "  --preset wear            the wear preset (docs/dynamics.md): rtol 1e-5, atol\n"
-        "                           1e-9, --atol-omega-ref 1570.8, --fast-math, polach +\n"
-        "                           fastsim 20x20 at the outputs; about twice as fast,\n"
-        "                           P within 2e-4 (smooth rail) .. 4e-3 (rough) of its range\n"
-        "                           of the defaults; options given explicitly win\n"
-        "  --ramp S                 fade the out-of-roundness in over S seconds (default 0.1)\n"
-        "  --track-irregularity low|high|AV  track irregularity: German spectra, low (A_v\n"
-        "                           4.032e-7, A_a 2.119e-7 m rad) or high (1.080e-6, 6.125e-7)\n"
-        "                           disturbance, or A_v (A_a on the log-log line through\n"
-        "                           both); default none (smooth rail)\n"
-        "  --track-components LIST  comma list of vertical, lateral (alignment), cross-level,\n"
-        "                           all (default all); lateral needs wheelsets with a y DOF\n"
-        "  --track-seed N           seed of the track realisation (default 1)\n"
-        "  --track-length M         period of the generated track [m] (default 1000)\n"
-        "  --track-wavelengths MIN:MAX  wavelength band [m] (default 1:120)\n"
         "  --outputs LIST           comma list of: radius (with rail_z, rail_y and, on a lumped\n"
         "                           track, rail_deflection), normal, patch, "
         "creepage, "
@@ -443,6 +446,8 @@ int cmd_simulate(int argc, char **argv)
         {"preset", required_argument, NULL, OPT_PRESET},
         {"fast-math", no_argument, NULL, OPT_FAST_MATH},
         {"atol-omega-ref", required_argument, NULL, OPT_ATOL_OMEGA},
+        {"set", required_argument, NULL, OPT_SET},
+        {"list-settings", no_argument, NULL, OPT_LIST_SETTINGS},
         {"output", required_argument, NULL, 'o'},
         {"quiet", no_argument, NULL, CLI_OPT_QUIET},
         {"verbose", no_argument, NULL, CLI_OPT_VERBOSE},
@@ -453,10 +458,11 @@ int cmd_simulate(int argc, char **argv)
     pw_polygon terms[MAX_TERMS];
     size_t n_terms = 0, harmonics = 100;
     const char *profile_path = NULL, *out_path = "-", *plot_path = NULL;
-    const char *contact_name = "polach", *out_contact_name = "fastsim";
-    const char *track_name = "none", *track_components = "all";
+    const char *track_name = "none";
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
+    cli_sim sim_opts;
+    cli_sim_init(&sim_opts, CMD, &cfg);
     run_state rs;
     memset(&rs, 0, sizeof rs);
     parse_outputs("all", &rs.sel);
@@ -464,12 +470,12 @@ int cmd_simulate(int argc, char **argv)
     rs.wheels[0] = 0;
     rs.wheels[1] = 1;
     int rc = 0;
-    /* --preset wear is applied after the loop to the fields not set by their own options. */
-    int preset_wear = 0, rtol_set = 0, atol_set = 0, omega_set = 0, out_grid_set = 0;
+    /* --preset wear is applied after the loop to the settings not given explicitly. */
+    int preset_wear = 0;
     optind = 1;
     opterr = 0;
-    int c;
-    while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
+    int c, li = 0;
+    while ((c = getopt_long(argc, argv, "o:", longopts, &li)) != -1) {
         switch (c) {
         case OPT_PRESET:
             if (strcmp(optarg, "wear") == 0) {
@@ -480,21 +486,18 @@ int cmd_simulate(int argc, char **argv)
                 rc = cli_usage_error(CMD, "option --preset: wear or none, got '%s'", optarg);
             }
             break;
-        case OPT_FAST_MATH:
-            cfg.fast_math = 1;
+        case OPT_SET:
+            rc = cli_sim_set_option(&sim_opts, optarg);
             break;
-        case OPT_ATOL_OMEGA:
-            omega_set = 1;
-            rc = cli_parse_double(CMD, "--atol-omega-ref", optarg, &cfg.atol_omega_ref)
-                     ? CLI_EX_USAGE
-                     : 0;
+        case OPT_LIST_SETTINGS:
+            cli_sim_list_settings(stdout);
+            return 0;
+        case OPT_FAST_MATH:
+            rc = cli_sim_set(&sim_opts, "--fast-math", "solver.fast_math", "1");
             break;
         case OPT_SPEED:
             rc = cli_parse_double(CMD, "--speed", optarg, &speed_kmh) ? CLI_EX_USAGE : 0;
-            if (!rc && !(speed_kmh >= 0 && speed_kmh <= 540)) {
-                rc = cli_usage_error(CMD, "option --speed: must be in [0, 540] km/h, got %s",
-                                     optarg);
-            }
+            rc = rc ? rc : cli_sim_set(&sim_opts, "--speed", "speed.v", optarg);
             break;
         case OPT_DURATION:
             rc = cli_parse_double(CMD, "--duration", optarg, &duration) ? CLI_EX_USAGE : 0;
@@ -521,11 +524,29 @@ int cmd_simulate(int argc, char **argv)
             }
             break;
         case OPT_CONTACT:
-            contact_name = optarg;
-            break;
         case OPT_OUTPUT_CONTACT:
-            out_contact_name = optarg;
+        case OPT_METHOD:
+        case OPT_DT_OUT:
+        case OPT_RTOL:
+        case OPT_ATOL:
+        case OPT_ATOL_OMEGA:
+        case OPT_RAMP:
+        case OPT_TRACK_COMPONENTS:
+        case OPT_TRACK_SEED:
+        case OPT_TRACK_LENGTH: {
+            /* An alias of a table key: the longopts entry names the option. */
+            char oname[64];
+            snprintf(oname, sizeof oname, "--%s", longopts[li].name);
+            const char *key = NULL;
+            for (size_t i = 0; i < sizeof aliases / sizeof *aliases; i++) {
+                if (strcmp(aliases[i].option, oname) == 0) {
+                    key = aliases[i].key;
+                }
+            }
+            rc = key ? cli_sim_set(&sim_opts, oname, key, optarg)
+                     : cli_usage_error(CMD, "option %s: no setting", oname);
             break;
+        }
         case OPT_GRID:
         case OPT_OUT_GRID: {
             unsigned long nx = 0, ny = 0;
@@ -535,36 +556,25 @@ int cmd_simulate(int argc, char **argv)
                 nx > 1000 || ny > 1000) {
                 rc = cli_usage_error(CMD, "option %s: expected NXxNY (1..1000), got '%s'", oname,
                                      optarg);
+                break;
             }
-            pw_fastsim_config *fc = c == OPT_GRID ? &cfg.fastsim : &cfg.output_fastsim;
-            out_grid_set |= c == OPT_OUT_GRID;
-            fc->nx = nx;
-            fc->ny = ny;
+            char tx[32], ty[32];
+            snprintf(tx, sizeof tx, "%lu", nx);
+            snprintf(ty, sizeof ty, "%lu", ny);
+            const char *kx = c == OPT_GRID ? "contact.fastsim_nx" : "contact.output_fastsim_nx";
+            const char *ky = c == OPT_GRID ? "contact.fastsim_ny" : "contact.output_fastsim_ny";
+            rc = cli_sim_set(&sim_opts, oname, kx, tx);
+            rc = rc ? rc : cli_sim_set(&sim_opts, oname, ky, ty);
+            /* The grid option stands for the whole grid, its bound included (--preset). */
+            if (!rc) {
+                rc = cli_sim_set(
+                    &sim_opts, oname,
+                    c == OPT_GRID ? "contact.fastsim_bound" : "contact.output_fastsim_bound",
+                    c == OPT_GRID ? (cfg.contact.fastsim.bound ? "elliptic" : "parabolic")
+                                  : (cfg.contact.output_fastsim.bound ? "elliptic" : "parabolic"));
+            }
             break;
         }
-        case OPT_METHOD:
-            if (strcmp(optarg, "arkode") == 0) {
-                cfg.method = PW_SIM_ARKODE;
-            } else if (strcmp(optarg, "cvode") == 0) {
-                cfg.method = PW_SIM_CVODE;
-            } else {
-                rc = cli_usage_error(CMD, "option --method: arkode or cvode, got '%s'", optarg);
-            }
-            break;
-        case OPT_DT_OUT:
-            rc = cli_parse_double(CMD, "--dt-out", optarg, &cfg.dt_out_s) ? CLI_EX_USAGE : 0;
-            break;
-        case OPT_RTOL:
-            rtol_set = 1;
-            rc = cli_parse_double(CMD, "--rtol", optarg, &cfg.rtol) ? CLI_EX_USAGE : 0;
-            break;
-        case OPT_ATOL:
-            atol_set = 1;
-            rc = cli_parse_double(CMD, "--atol", optarg, &cfg.atol) ? CLI_EX_USAGE : 0;
-            break;
-        case OPT_RAMP:
-            rc = cli_parse_double(CMD, "--ramp", optarg, &cfg.profile_ramp_s) ? CLI_EX_USAGE : 0;
-            break;
         case OPT_OUTPUTS:
             rc = parse_outputs(optarg, &rs.sel);
             break;
@@ -576,40 +586,33 @@ int cmd_simulate(int argc, char **argv)
             break;
         case OPT_TRACK:
             track_name = optarg;
+            /* German spectra: low or high disturbance [m rad], or A_v with the alignment
+             * level of pw_track_german_aa. */
             if (strcmp(optarg, "none") == 0) {
-                cfg.track_av = 0.0;
-            } else if (strcmp(optarg, "low") == 0) {
-                cfg.track_av = PW_TRACK_AV_LOW; /* German spectra, low disturbance [m rad] */
-                cfg.track_aa = PW_TRACK_AA_LOW;
-            } else if (strcmp(optarg, "high") == 0) {
-                cfg.track_av = PW_TRACK_AV_HIGH; /* high disturbance */
-                cfg.track_aa = PW_TRACK_AA_HIGH;
-            } else if (cli_parse_double(CMD, "--track-irregularity", optarg, &cfg.track_av) != 0) {
-                rc = CLI_EX_USAGE;
+                rc = cli_sim_set(&sim_opts, "--track-irregularity", "track.av", "0");
+            } else if (strcmp(optarg, "low") == 0 || strcmp(optarg, "high") == 0) {
+                int low = optarg[0] == 'l';
+                char av[32], aa[32];
+                snprintf(av, sizeof av, "%.17g", low ? PW_TRACK_AV_LOW : PW_TRACK_AV_HIGH);
+                snprintf(aa, sizeof aa, "%.17g", low ? PW_TRACK_AA_LOW : PW_TRACK_AA_HIGH);
+                rc = cli_sim_set(&sim_opts, "--track-irregularity", "track.av", av);
+                rc = rc ? rc : cli_sim_set(&sim_opts, "--track-irregularity", "track.aa", aa);
             } else {
-                cfg.track_aa = NAN; /* pw_track_german_aa(A_v) */
+                double av = 0;
+                rc = cli_parse_double(CMD, "--track-irregularity", optarg, &av) ? CLI_EX_USAGE : 0;
+                rc = rc ? rc : cli_sim_set(&sim_opts, "--track-irregularity", "track.av", optarg);
+                rc = rc ? rc : cli_sim_set(&sim_opts, "--track-irregularity", "track.aa", "auto");
             }
-            break;
-        case OPT_TRACK_COMPONENTS:
-            track_components = optarg;
-            break;
-        case OPT_TRACK_SEED: {
-            size_t seed = 0;
-            rc = cli_parse_size(CMD, "--track-seed", optarg, &seed) ? CLI_EX_USAGE : 0;
-            cfg.track_seed = seed;
-            break;
-        }
-        case OPT_TRACK_LENGTH:
-            rc = cli_parse_double(CMD, "--track-length", optarg, &cfg.track_length_m) ? CLI_EX_USAGE
-                                                                                      : 0;
             break;
         case OPT_TRACK_WAVELENGTHS: {
-            char tail = 0;
-            if (sscanf(optarg, "%lf:%lf%c", &cfg.track_lambda_min_m, &cfg.track_lambda_max_m,
-                       &tail) != 2) {
+            char lo[64], hi[64], tail = 0;
+            if (sscanf(optarg, "%63[^:]:%63[^:]%c", lo, hi, &tail) != 2) {
                 rc = cli_usage_error(
                     CMD, "option --track-wavelengths: expected MIN_M:MAX_M, got '%s'", optarg);
+                break;
             }
+            rc = cli_sim_set(&sim_opts, "--track-wavelengths", "track.lambda_min_m", lo);
+            rc = rc ? rc : cli_sim_set(&sim_opts, "--track-wavelengths", "track.lambda_max_m", hi);
             break;
         }
         case 'o':
@@ -638,15 +641,7 @@ int cmd_simulate(int argc, char **argv)
     if (preset_wear) {
         pw_sim_config p = cfg;
         pw_sim_config_preset_wear(&p);
-        cfg.rtol = rtol_set ? cfg.rtol : p.rtol;
-        cfg.atol = atol_set ? cfg.atol : p.atol;
-        cfg.atol_omega_ref = omega_set ? cfg.atol_omega_ref : p.atol_omega_ref;
-        cfg.fast_math = p.fast_math;
-        if (!out_grid_set) {
-            cfg.output_fastsim = p.output_fastsim;
-        }
-        /* contact and output_contact: the preset's (Polach, FASTSIM) are the defaults of
-         * --contact and --output-contact, which set them below. */
+        cli_sim_apply_under(&sim_opts, &p);
     }
     if (optind != argc - 1) {
         return cli_usage_error(CMD, optind >= argc ? "missing MODEL.yaml operand"
@@ -678,28 +673,7 @@ int cmd_simulate(int argc, char **argv)
     pw_output *out = NULL;
     double *grid = NULL;
     double profile_depth = 0.0;
-    cfg.speed_mps = speed_kmh / 3.6; /* km/h -> m/s at the I/O edge */
-    if (pw_sim_contact_parse(ctx, contact_name, &cfg.contact) != PW_OK ||
-        cfg.contact == PW_SIM_CONTACT_SAME) {
-        fprintf(stderr, "polywear: simulate: error: option --contact: %s\n",
-                cfg.contact == PW_SIM_CONTACT_SAME ? "'same' is only for --output-contact"
-                                                   : pw_context_message(ctx));
-        rc = CLI_EX_USAGE;
-        goto done;
-    }
-    if (pw_sim_contact_parse(ctx, out_contact_name, &cfg.output_contact) != PW_OK) {
-        fprintf(stderr, "polywear: simulate: error: option --output-contact: %s\n",
-                pw_context_message(ctx));
-        rc = CLI_EX_USAGE;
-        goto done;
-    }
-    if (pw_track_components_parse(ctx, track_components, &cfg.track_components) != PW_OK) {
-        fprintf(stderr, "polywear: simulate: error: option --track-components: %s\n",
-                pw_context_message(ctx));
-        rc = CLI_EX_USAGE;
-        goto done;
-    }
-    rs.rail_y = cfg.track_av > 0;
+    rs.rail_y = cfg.track.av > 0;
     if (pw_model_load(ctx, model_path, &model) != PW_OK) {
         rc = cli_report(ctx);
         goto done;
@@ -760,7 +734,7 @@ int cmd_simulate(int argc, char **argv)
     }
     if (plot_path) {
         rs.want_plot = 1;
-        rs.cap = (size_t)(duration / cfg.dt_out_s) + 2;
+        rs.cap = (size_t)(duration / cfg.output.dt_s) + 2;
         rs.t = calloc(rs.cap, sizeof(double));
         rs.r = calloc(rs.cap, sizeof(double));
         rs.P = calloc(rs.cap, sizeof(double));
@@ -778,21 +752,7 @@ int cmd_simulate(int argc, char **argv)
     }
     rs.f = pw_output_file(out);
     write_header(rs.f, model, &rs, nw);
-    /* The callback is installed through a fresh config: recreate with it. */
-    pw_sim_destroy(sim);
-    sim = NULL;
-    cfg.on_sample = on_sample;
-    cfg.user = &rs;
-    if (pw_sim_create(ctx, model, &cfg, &sim) != PW_OK) {
-        rc = cli_report(ctx);
-        goto done;
-    }
-    for (size_t w = 0; w < nw; w++) {
-        if (pw_sim_set_wheel_profile(sim, w, grid, PROFILE_POINTS) != PW_OK) {
-            rc = cli_report(ctx);
-            goto done;
-        }
-    }
+    pw_sim_set_sample_fn(sim, on_sample, &rs);
     const int chunks = 20; /* progress steps */
     for (int k = 1; k <= chunks; k++) {
         double tu = k == chunks ? duration : duration * k / chunks;
@@ -834,21 +794,16 @@ int cmd_simulate(int argc, char **argv)
             fprintf(f, "model_file: \"%s\"\n", model_path);
             fprintf(f, "model_name: \"%s\"\n", pw_model_name(model));
             fprintf(f, "speed_kmh: %.15g\nspeed_mps: %.15g\nduration_s: %.15g\n", speed_kmh,
-                    cfg.speed_mps, duration);
-            fprintf(f, "dt_out_s: %.15g\n", cfg.dt_out_s);
+                    cfg.speed.v_mps, duration);
             fprintf(f, "preset: %s\n", preset_wear ? "wear" : "none");
-            fprintf(f, "method: %s\nrtol: %.15g\natol: %.15g\n", pw_sim_method_name(cfg.method),
-                    cfg.rtol, cfg.atol);
-            fprintf(f, "atol_omega_ref_rad_s: %.15g  # 0: one atol for every state\n",
-                    cfg.atol_omega_ref);
-            fprintf(f, "fast_math: %d\n", cfg.fast_math);
-            fprintf(f, "contact: %s\n", pw_sim_contact_name(cfg.contact));
-            fprintf(f, "output_contact: %s\n", pw_sim_contact_name(cfg.output_contact));
-            fprintf(f, "fastsim_grid: [%zu, %zu]\noutput_fastsim_grid: [%zu, %zu]\n",
-                    cfg.fastsim.nx, cfg.fastsim.ny, cfg.output_fastsim.nx, cfg.output_fastsim.ny);
-            fprintf(f, "contact_angle: \"atan(conicity) of the model\"\n");
+            /* Every simulation setting, one line per table row (docs/settings.md). */
+            if (cli_sim_sidecar(f, &cfg, 1) != 0) {
+                rc = CLI_EX_SOFTWARE;
+            }
+            fprintf(f, "contact_angle: \"%s\"\n",
+                    isnan(cfg.contact.angle_rad) ? "atan(conicity) of the model"
+                                                 : "contact.angle_rad");
             fprintf(f, "normal_contact: \"Hertz N = C_H delta^1.5, loss of contact\"\n");
-            fprintf(f, "profile_ramp_s: %.15g\n", cfg.profile_ramp_s);
             fprintf(f, "profile_grid_points: %d\nprofile_interpolation: periodic cubic spline\n",
                     PROFILE_POINTS);
             fprintf(f, "polygon:%s\n", n_terms ? "" : " []");
@@ -874,13 +829,13 @@ int cmd_simulate(int argc, char **argv)
             } else {
                 fprintf(f, "track: rigid\n");
             }
-            if (cfg.track_av > 0) {
+            if (cfg.track.av > 0) {
                 fprintf(f,
                         "track_irregularity: {spectrum: german_vertical, name: \"%s\", av_m_rad: "
                         "%.15g, omega_c_rad_per_m: 0.8246, omega_r_rad_per_m: 0.0206, length_m: "
                         "%.15g, lambda_min_m: %.15g, lambda_max_m: %.15g, seed: %llu}\n",
-                        track_name, cfg.track_av, cfg.track_length_m, cfg.track_lambda_min_m,
-                        cfg.track_lambda_max_m, cfg.track_seed);
+                        track_name, cfg.track.av, cfg.track.length_m, cfg.track.lambda_min_m,
+                        cfg.track.lambda_max_m, cfg.track.seed);
                 char cl[64];
                 fprintf(
                     f,
@@ -889,9 +844,9 @@ int cmd_simulate(int argc, char **argv)
                     "{spectrum: german_cross_level, av_m_rad: %.15g, omega_s_rad_per_m: 0.4380, "
                     "b_m: 0.75, rails: \"z_v +- b_c theta_c\"}, phases: \"independent "
                     "per component, from the seed\"}\n",
-                    pw_track_components_name(cfg.track_components, cl, sizeof cl),
-                    isnan(cfg.track_aa) ? pw_track_german_aa(cfg.track_av) : cfg.track_aa,
-                    cfg.track_av);
+                    pw_track_components_name(cfg.track.components, cl, sizeof cl),
+                    isnan(cfg.track.aa) ? pw_track_german_aa(cfg.track.av) : cfg.track.aa,
+                    cfg.track.av);
             } else {
                 fprintf(f, "track_irregularity: none\n");
             }

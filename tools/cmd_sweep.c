@@ -31,7 +31,15 @@ enum {
     OPT_OUTPUT_CONTACT,
     OPT_DT_OUT,
     OPT_RTOL,
-    OPT_PLOT
+    OPT_PLOT,
+    OPT_SET,
+    OPT_LIST_SETTINGS
+};
+
+/* Options that set one simulation setting: their --help lines come from the settings tables. */
+static const cli_sim_alias aliases[] = {
+    {"--dt-out", "S", "output.dt_s"},
+    {"--rtol", "X", "solver.rtol"},
 };
 
 static void usage(FILE *f)
@@ -54,13 +62,12 @@ static void usage(FILE *f)
             "  --output-contact M       model for the recorded powers: fastsim (default,\n"
             "                           20x20), polach, linear, same\n"
             "  --band LO:HI             Sperling band [Hz] (default 0.5:30)\n"
-            "  --weighting W            Sperling weighting: rational (default) or table\n"
-            "  --dt-out S               output step [s] (default 1e-4)\n"
-            "  --rtol X                 integrator relative tolerance (default 1e-6)\n"
-            "  -o, --output FILE.csv    results ('-' = stdout, default); sidecar FILE.csv.yaml\n"
-            "  --plot FILE.png|svg      ride index (carbody sensors), rms acceleration (other\n"
-            "                           sensors) and mean frictional power vs speed\n"
-            "  --quiet, --verbose, --help, --version\n");
+            "  --weighting W            Sperling weighting: rational (default) or table\n");
+    cli_sim_help(f, aliases, sizeof aliases / sizeof *aliases);
+    fprintf(f, "  -o, --output FILE.csv    results ('-' = stdout, default); sidecar FILE.csv.yaml\n"
+               "  --plot FILE.png|svg      ride index (carbody sensors), rms acceleration (other\n"
+               "                           sensors) and mean frictional power vs speed\n"
+               "  --quiet, --verbose, --help, --version\n");
 }
 
 static int parse_polygon(const char *text, pw_polygon *p, size_t *wheel)
@@ -343,6 +350,8 @@ int cmd_sweep(int argc, char **argv)
         {"weighting", required_argument, NULL, CLI_OPT_WEIGHTING},
         {"dt-out", required_argument, NULL, OPT_DT_OUT},
         {"rtol", required_argument, NULL, OPT_RTOL},
+        {"set", required_argument, NULL, OPT_SET},
+        {"list-settings", no_argument, NULL, OPT_LIST_SETTINGS},
         {"plot", required_argument, NULL, OPT_PLOT},
         {"output", required_argument, NULL, 'o'},
         {"quiet", no_argument, NULL, CLI_OPT_QUIET},
@@ -361,6 +370,8 @@ int cmd_sweep(int argc, char **argv)
     pw_sweep_config cfg;
     pw_sweep_config_init(&cfg);
     cfg.profile_points = PROFILE_POINTS;
+    cli_sim sim_opts;
+    cli_sim_init(&sim_opts, CMD, &cfg.sim);
     int rc = 0;
     optind = 1;
     opterr = 0;
@@ -403,11 +414,17 @@ int cmd_sweep(int argc, char **argv)
             rc = cli_sperling_option(&cfg.sperling, CMD, c, optarg) < 0 ? CLI_EX_USAGE : 0;
             break;
         case OPT_DT_OUT:
-            rc = cli_parse_double(CMD, "--dt-out", optarg, &cfg.sim.dt_out_s) ? CLI_EX_USAGE : 0;
+            rc = cli_sim_set(&sim_opts, "--dt-out", "output.dt_s", optarg);
             break;
         case OPT_RTOL:
-            rc = cli_parse_double(CMD, "--rtol", optarg, &cfg.sim.rtol) ? CLI_EX_USAGE : 0;
+            rc = cli_sim_set(&sim_opts, "--rtol", "solver.rtol", optarg);
             break;
+        case OPT_SET:
+            rc = cli_sim_set_option(&sim_opts, optarg);
+            break;
+        case OPT_LIST_SETTINGS:
+            cli_sim_list_settings(stdout);
+            return 0;
         case OPT_PLOT:
             plot_path = optarg;
             break;
@@ -466,9 +483,9 @@ int cmd_sweep(int argc, char **argv)
     mark marks[MAX_MARKS];
     size_t n_marks = 0;
     if ((contact_name &&
-         (rc = parse_contact(ctx, "--contact", contact_name, 0, &cfg.sim.contact))) ||
+         (rc = parse_contact(ctx, "--contact", contact_name, 0, &cfg.sim.contact.model))) ||
         (out_contact_name && (rc = parse_contact(ctx, "--output-contact", out_contact_name, 1,
-                                                 &cfg.sim.output_contact)))) {
+                                                 &cfg.sim.contact.output_model)))) {
         goto done;
     }
     if (pw_model_load(ctx, model_path, &model) != PW_OK) {
@@ -506,7 +523,8 @@ int cmd_sweep(int argc, char **argv)
     }
     rs.f = pw_output_file(out);
     write_header(rs.f, model, rs.n_sensors, rs.n_wheels);
-    pw_status st = pw_sweep_run(sw, on_point, &rs);
+    pw_sweep_set_point_fn(sw, on_point, &rs);
+    pw_status st = pw_sweep_run(sw);
     cli_progress_end();
     if (st != PW_OK) {
         if (st == PW_EIO) {
@@ -557,24 +575,24 @@ int cmd_sweep(int argc, char **argv)
             fprintf(f, "excitation: \"f = n V / (pi D) of the dominant order\"\n");
             fprintf(f, "profile_grid_points: %d\nprofile_interpolation: periodic cubic spline\n",
                     PROFILE_POINTS);
-            fprintf(f, "profile_ramp_s: %.15g\n", sc_->profile_ramp_s);
-            fprintf(f, "dt_out_s: %.15g\nmethod: %s\nerk_order: %d\nrtol: %.15g\natol: %.15g\n",
-                    sc_->dt_out_s, pw_sim_method_name(sc_->method), sc_->erk_order, sc_->rtol,
-                    sc_->atol);
-            fprintf(f, "contact: %s\noutput_contact: %s\n", pw_sim_contact_name(sc_->contact),
-                    pw_sim_contact_name(sc_->output_contact));
-            fprintf(f, "fastsim_grid: [%zu, %zu]\noutput_fastsim_grid: [%zu, %zu]\n",
-                    sc_->fastsim.nx, sc_->fastsim.ny, sc_->output_fastsim.nx,
-                    sc_->output_fastsim.ny);
-            fprintf(f, "contact_angle: \"atan(conicity) of the model\"\n");
-            fprintf(f, "track: rigid\ntrack_irregularity: none\n");
+            /* Every simulation setting but the speed (the sweep's list), one line per table
+             * row (docs/settings.md). */
+            if (cli_sim_sidecar(f, sc_, 0) != 0) {
+                rc = CLI_EX_SOFTWARE;
+            }
+            fprintf(f, "contact_angle: \"%s\"\n",
+                    isnan(sc_->contact.angle_rad) ? "atan(conicity) of the model"
+                                                  : "contact.angle_rad");
+            fprintf(f, "track: rigid\ntrack_irregularity: %s\n",
+                    sc_->track.av > 0 || sc_->track.harmonic_wavelength_m > 0 ? "\"track.*\""
+                                                                              : "none");
             fprintf(f,
                     "sperling: {weighting: %s, method: %s, band_hz: [%.15g, %.15g], window_s: "
                     "%.15g, fs_hz: %.15g}\n",
                     cfg.sperling.weighting == PW_SPERLING_TABLE ? "table" : "rational",
                     cfg.sperling.method == PW_SPERLING_LINES ? "lines" : "rms",
                     cfg.sperling.band_lo_hz, cfg.sperling.band_hi_hz, cfg.measure_s,
-                    1.0 / sc_->dt_out_s);
+                    1.0 / sc_->output.dt_s);
             fprintf(f, "sensors:\n");
             for (size_t k = 0; k < rs.n_sensors; k++) {
                 fprintf(f, "  %s: {direction: %s, body: %s}\n", pw_model_sensor_name(model, k),

@@ -55,12 +55,13 @@ static pw_status on_frame(void *user, size_t index, double t, double speed_mps,
     return ferror(fs->f) ? PW_EIO : PW_OK;
 }
 
-static void on_progress(void *user, double done, double total)
+static pw_status on_progress(void *user, double done, double total)
 {
     frame_state *fs = user;
     if (fs->tty) {
         cli_progress(fs->label, done, total);
     }
+    return PW_OK;
 }
 
 static double now_s(void)
@@ -176,7 +177,9 @@ int cmd_synth(int argc, char **argv)
         snprintf(fs.label, sizeof fs.label, "synth %s", pw_synth_run_name(sy, i));
         double t0 = now_s();
         pw_status st = pw_synth_write_csv_header(ctx, sy, fs.f);
-        st = st ? st : pw_synth_run(sy, i, on_frame, on_progress, &fs);
+        pw_synth_set_frame_fn(sy, on_frame, &fs);
+        pw_synth_set_progress_fn(sy, on_progress, &fs);
+        st = st ? st : pw_synth_run(sy, i);
         if (fs.tty) {
             cli_progress_end();
         }

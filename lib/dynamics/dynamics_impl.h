@@ -50,13 +50,13 @@ typedef struct {
     double dcl; /* [rad/m] its slope d theta_c / ds */
 } pw_track_point_;
 
-/* 1 when cfg asks for an irregularity (track_av > 0 or a single harmonic). */
-int pw_track_active_(const pw_sim_config *cfg);
+/* 1 when cfg asks for an irregularity (av > 0 or a single harmonic). */
+int pw_track_active_(const pw_sim_track_config *cfg);
 /* Check the fields of the lateral / cross-level / harmonic options (and the band, when an
  * irregularity is on). */
-pw_status pw_track_check_(pw_context *ctx, const pw_sim_config *cfg);
+pw_status pw_track_check_(pw_context *ctx, const pw_sim_track_config *cfg);
 /* The track of cfg (*out = NULL when no irregularity or no component is asked for). */
-pw_status pw_track_create_(pw_context *ctx, const pw_sim_config *cfg, pw_track_ **out);
+pw_status pw_track_create_(pw_context *ctx, const pw_sim_track_config *cfg, pw_track_ **out);
 void pw_track_at_(const pw_track_ *track, double pos, pw_track_point_ *p);
 void pw_track_destroy_(pw_context *ctx, pw_track_ *track);
 

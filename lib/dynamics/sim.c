@@ -130,6 +130,8 @@ typedef struct {
 struct pw_sim {
     pw_context *ctx;
     pw_sim_config cfg;
+    pw_sim_sample_fn on_sample; /* pw_sim_set_sample_fn; NULL: no output */
+    void *sample_user;
     size_t n, nq, N;
     double *Kp, *C, *minv;
     /* K' and C in compressed rows (the matrices are sparse: bodies couple only through
@@ -218,67 +220,20 @@ const char *pw_sim_method_name(pw_sim_method m)
     return m == PW_SIM_CVODE ? "cvode" : m == PW_SIM_ARKODE ? "arkode" : "?";
 }
 
-void pw_sim_config_init(pw_sim_config *cfg)
-{
-    memset(cfg, 0, sizeof *cfg);
-    cfg->speed_mps = 85.0 / 3.6;
-    cfg->dt_out_s = 1e-4;
-    cfg->method = PW_SIM_ARKODE;
-    cfg->rtol = 1e-6;
-    cfg->atol = 1e-10;
-    cfg->max_step_s = 0.0;
-    cfg->max_steps = 10000000;
-    cfg->erk_order = 5;
-    /* Polach in the equations and FASTSIM at the output samples: the frictional power is
-     * within 1.1 % (of its range) of FASTSIM 50 x 50 throughout, at 1/4 of the cost of
-     * FASTSIM 20 x 20 in the equations (docs/dynamics.md, "Performance"). */
-    cfg->contact = PW_SIM_CONTACT_POLACH;
-    cfg->output_contact = PW_SIM_CONTACT_FASTSIM;
-    pw_fastsim_config_init(&cfg->fastsim);
-    cfg->fastsim.nx = 12;
-    cfg->fastsim.ny = 12;
-    pw_fastsim_config_init(&cfg->output_fastsim);
-    cfg->output_fastsim.nx = 20;
-    cfg->output_fastsim.ny = 20;
-    pw_polach_config_init(&cfg->polach);
-    cfg->contact_angle_rad = NAN;
-    cfg->max_profile_points = 8192;
-    cfg->profile_ramp_s = 0.1;
-    cfg->track_av = 0.0;
-    cfg->track_length_m = 1000.0;
-    cfg->track_lambda_min_m = 1.0;
-    cfg->track_lambda_max_m = 120.0;
-    cfg->track_seed = 1;
-    cfg->track_components = PW_TRACK_ALL;
-    cfg->track_aa = NAN;
-    cfg->track_harmonic_wavelength_m = 0.0;
-    cfg->track_harmonic_z_m = 0.0;
-    cfg->track_harmonic_y_m = 0.0;
-    cfg->track_harmonic_cl_rad = 0.0;
-    cfg->speed_profile_t = NULL;
-    cfg->speed_profile_v = NULL;
-    cfg->n_speed_profile = 0;
-    cfg->creep_speed_floor_mps = 1.0;
-    cfg->fast_math = 0;
-    cfg->atol_omega_ref = 0.0;
-    cfg->on_sample = NULL;
-    cfg->user = NULL;
-}
-
 void pw_sim_config_preset_wear(pw_sim_config *cfg)
 {
     /* Measured in docs/dynamics.md "Performance" (wear preset): the wear quantities' error
      * against FASTSIM 50 x 50 in the equations at rtol 1e-9 is that of the FASTSIM 20 x 20
      * output grid (6e-3 of the range of P), the same as with the defaults; the tolerances
      * add 2e-4; 2.7 times fewer steps. */
-    cfg->rtol = 1e-5;
-    cfg->atol = 1e-9;
-    cfg->atol_omega_ref = 2.0 * PW_PI * 250.0;
-    cfg->fast_math = 1;
-    cfg->contact = PW_SIM_CONTACT_POLACH;
-    cfg->output_contact = PW_SIM_CONTACT_FASTSIM;
-    cfg->output_fastsim.nx = 20;
-    cfg->output_fastsim.ny = 20;
+    cfg->solver.rtol = 1e-5;
+    cfg->solver.atol = 1e-9;
+    cfg->solver.atol_omega_ref = 2.0 * PW_PI * 250.0;
+    cfg->solver.fast_math = 1;
+    cfg->contact.model = PW_SIM_CONTACT_POLACH;
+    cfg->contact.output_model = PW_SIM_CONTACT_FASTSIM;
+    cfg->contact.output_fastsim.nx = 20;
+    cfg->contact.output_fastsim.ny = 20;
 }
 
 /* ---- forward speed ------------------------------------------------------------------------ */
@@ -289,8 +244,8 @@ void pw_sim_config_preset_wear(pw_sim_config *cfg)
 static void speed_at(const pw_sim *s, double t, double *V, double *dist)
 {
     if (!s->n_prof) {
-        *V = s->cfg.speed_mps;
-        *dist = s->cfg.speed_mps * t;
+        *V = s->cfg.speed.v_mps;
+        *dist = s->cfg.speed.v_mps * t;
         return;
     }
     const double *T = s->prof_t, *v = s->prof_v;
@@ -318,6 +273,14 @@ static void speed_at(const pw_sim *s, double t, double *V, double *dist)
     double g = (v[lo + 1] - v[lo]) / (T[lo + 1] - T[lo]);
     *V = v[lo] + g * h;
     *dist = s->prof_s[lo] + h * (v[lo] + 0.5 * g * h);
+}
+
+void pw_sim_set_sample_fn(pw_sim *s, pw_sim_sample_fn fn, void *user)
+{
+    if (s) {
+        s->on_sample = fn;
+        s->sample_user = user;
+    }
 }
 
 double pw_sim_speed(const pw_sim *s, double t)
@@ -424,15 +387,16 @@ static pw_status eval(pw_sim *s, double t, const double *y, double *ydot, int re
     speed_at(s, t, &V, &dist);
     /* Denominator of the creepages and weight of the creep forces (see the file header:
      * regularised below the floor; cw = V / floor makes the forces continuous at V = 0). */
-    double Vc = V < s->cfg.creep_speed_floor_mps ? s->cfg.creep_speed_floor_mps : V;
-    double cw = V < s->cfg.creep_speed_floor_mps ? V / s->cfg.creep_speed_floor_mps : 1.0;
+    double Vc = V < s->cfg.contact.creep_speed_floor_mps ? s->cfg.contact.creep_speed_floor_mps : V;
+    double cw =
+        V < s->cfg.contact.creep_speed_floor_mps ? V / s->cfg.contact.creep_speed_floor_mps : 1.0;
     /* Smooth start of the out-of-roundness (C1 ramp 3u^2 - 2u^3 over profile_ramp_s), so the
      * first contact does not hit the wheel like a step. */
     double ramp = 1.0, ramp_rate = 0.0; /* ramp and d ramp / dt [1/s] */
-    if (s->cfg.profile_ramp_s > 0 && t < s->cfg.profile_ramp_s) {
-        double u = t > 0 ? t / s->cfg.profile_ramp_s : 0.0;
+    if (s->cfg.profile.ramp_s > 0 && t < s->cfg.profile.ramp_s) {
+        double u = t > 0 ? t / s->cfg.profile.ramp_s : 0.0;
         ramp = u * u * (3.0 - 2.0 * u);
-        ramp_rate = 6.0 * u * (1.0 - u) / s->cfg.profile_ramp_s;
+        ramp_rate = 6.0 * u * (1.0 - u) / s->cfg.profile.ramp_s;
     }
     for (size_t i = 0; i < n; i++) {
         double f = 0.0;
@@ -529,7 +493,7 @@ static pw_status eval(pw_sim *s, double t, const double *y, double *ydot, int re
         pw_contact_patch patch;
         /* fast_math: (N/N0)^(1/3) = sqrt(delta/delta0), since N = C_H delta^1.5 and
          * N0 = C_H delta0^1.5, from the square root already taken (equal up to rounding). */
-        double scale = N > 0 ? (s->cfg.fast_math ? sd * wh->rsd0 : cbrt(N / wh->N0)) : 0.0;
+        double scale = N > 0 ? (s->cfg.solver.fast_math ? sd * wh->rsd0 : cbrt(N / wh->N0)) : 0.0;
         patch.a = wh->a0 * scale;
         patch.b = wh->b0 * scale;
         patch.normal_force = N;
@@ -550,8 +514,8 @@ static pw_status eval(pw_sim *s, double t, const double *y, double *ydot, int re
             cr.eta = (vc[1] * s->cg + wh->side * (vc[2] - vz_follow) * s->sg) / Vc - psi * (V / Vc);
             /* Spin relative to the rail's local direction, which turns at V y_r''. */
             cr.phi = ((wcz - V * d2yr) * s->cg - wh->side * Om * s->sg) / Vc;
-            if (s->cfg.contact != PW_SIM_CONTACT_NONE) {
-                pw_status st = tangential(s, s->cfg.contact, s->fs_rhs, &patch, &cr, &res);
+            if (s->cfg.contact.model != PW_SIM_CONTACT_NONE) {
+                pw_status st = tangential(s, s->cfg.contact.model, s->fs_rhs, &patch, &cr, &res);
                 if (st != PW_OK) {
                     return st;
                 }
@@ -591,8 +555,8 @@ static pw_status eval(pw_sim *s, double t, const double *y, double *ydot, int re
         }
         if (record) {
             pw_sim_wheel_sample *o = &s->ws[w];
-            pw_sim_contact om = s->cfg.output_contact;
-            if (creep && om != PW_SIM_CONTACT_SAME && om != s->cfg.contact) {
+            pw_sim_contact om = s->cfg.contact.output_model;
+            if (creep && om != PW_SIM_CONTACT_SAME && om != s->cfg.contact.model) {
                 pw_status st = tangential(s, om, s->fs_out, &patch, &cr, &res);
                 if (st != PW_OK) {
                     return st;
@@ -672,110 +636,12 @@ static void cv_err(int code, const char *module, const char *function, char *msg
         int flag_ = (call);                                                                        \
         if (flag_ < 0) {                                                                           \
             st = PW_FAIL(ctx, PW_EEXTERNAL, "%s failed: %s%s%s", name,                             \
-                         s->cfg.method == PW_SIM_CVODE ? CVodeGetReturnFlagName(flag_)             \
-                                                       : ERKStepGetReturnFlagName(flag_),          \
+                         s->cfg.solver.method == PW_SIM_CVODE ? CVodeGetReturnFlagName(flag_)      \
+                                                              : ERKStepGetReturnFlagName(flag_),   \
                          s->sun_msg[0] ? ": " : "", s->sun_msg);                                   \
             goto fail;                                                                             \
         }                                                                                          \
     } while (0)
-
-static pw_status check_config(pw_context *ctx, const pw_sim_config *c)
-{
-    if (!(c->speed_mps >= 0 && c->speed_mps <= 150)) {
-        return PW_FAIL(ctx, PW_EINVAL, "speed_mps = %g: must be in [0, 150] m/s", c->speed_mps);
-    }
-    if (!(c->dt_out_s >= 1e-7 && c->dt_out_s <= 1)) {
-        return PW_FAIL(ctx, PW_EINVAL, "dt_out_s = %g: must be in [1e-7, 1] s", c->dt_out_s);
-    }
-    if (c->method != PW_SIM_ARKODE && c->method != PW_SIM_CVODE) {
-        return PW_FAIL(ctx, PW_EINVAL, "method = %d: must be PW_SIM_ARKODE or PW_SIM_CVODE",
-                       (int)c->method);
-    }
-    if (!(c->rtol >= 1e-12 && c->rtol <= 1e-2)) {
-        return PW_FAIL(ctx, PW_EINVAL, "rtol = %g: must be in [1e-12, 1e-2]", c->rtol);
-    }
-    if (!(c->atol > 0) || !isfinite(c->atol)) {
-        return PW_FAIL(ctx, PW_EINVAL, "atol = %g: must be finite and > 0", c->atol);
-    }
-    if (!(c->max_step_s >= 0) || !isfinite(c->max_step_s)) {
-        return PW_FAIL(ctx, PW_EINVAL, "max_step_s = %g: must be finite and >= 0", c->max_step_s);
-    }
-    if (!(c->erk_order >= 2 && c->erk_order <= 8 && c->erk_order != 7)) {
-        return PW_FAIL(ctx, PW_EINVAL, "erk_order = %d: must be 2, 3, 4, 5, 6 or 8", c->erk_order);
-    }
-    if (c->max_steps < 1) {
-        return PW_FAIL(ctx, PW_EINVAL, "max_steps = %ld: must be >= 1", c->max_steps);
-    }
-    if ((unsigned)c->contact > PW_SIM_CONTACT_NONE) {
-        return PW_FAIL(ctx, PW_EINVAL, "contact = %d: not a tangential model", (int)c->contact);
-    }
-    if ((unsigned)c->output_contact > PW_SIM_CONTACT_SAME) {
-        return PW_FAIL(ctx, PW_EINVAL, "output_contact = %d: not a tangential model",
-                       (int)c->output_contact);
-    }
-    if (!isnan(c->contact_angle_rad) && !(fabs(c->contact_angle_rad) < 0.5)) {
-        return PW_FAIL(ctx, PW_EINVAL, "contact_angle_rad = %g: must be NaN or |gamma| < 0.5",
-                       c->contact_angle_rad);
-    }
-    if (!(c->profile_ramp_s >= 0) || !isfinite(c->profile_ramp_s)) {
-        return PW_FAIL(ctx, PW_EINVAL, "profile_ramp_s = %g: must be finite and >= 0",
-                       c->profile_ramp_s);
-    }
-    if (!(c->track_av >= 0) || !isfinite(c->track_av) || c->track_av > 1e-3) {
-        return PW_FAIL(ctx, PW_EINVAL, "track_av = %g: must be in [0, 1e-3] m rad", c->track_av);
-    }
-    /* Band, grid size, components, alignment coefficient, single-harmonic input (track.c). */
-    pw_status tst = pw_track_check_(ctx, c);
-    if (tst != PW_OK) {
-        return tst;
-    }
-    if (!(c->creep_speed_floor_mps >= 0) || !(c->creep_speed_floor_mps <= 150)) {
-        return PW_FAIL(ctx, PW_EINVAL, "creep_speed_floor_mps = %g: must be in [0, 150] m/s",
-                       c->creep_speed_floor_mps);
-    }
-    if (!(c->atol_omega_ref >= 0 && c->atol_omega_ref <= 1e7)) {
-        return PW_FAIL(ctx, PW_EINVAL, "atol_omega_ref = %g rad/s: must be in [0, 1e7]",
-                       c->atol_omega_ref);
-    }
-    if (c->fast_math != 0 && c->fast_math != 1) {
-        return PW_FAIL(ctx, PW_EINVAL, "fast_math = %d: must be 0 or 1", c->fast_math);
-    }
-    if (c->n_speed_profile > 10000000) {
-        return PW_FAIL(ctx, PW_EINVAL, "n_speed_profile = %zu: at most 10^7 points",
-                       c->n_speed_profile);
-    }
-    if (c->n_speed_profile > 0) {
-        if (!c->speed_profile_t || !c->speed_profile_v) {
-            return PW_FAIL(ctx, PW_EINVAL,
-                           "speed profile: NULL speed_profile_t or speed_profile_v with "
-                           "n_speed_profile = %zu",
-                           c->n_speed_profile);
-        }
-        if (c->speed_profile_t[0] != 0.0) {
-            return PW_FAIL(ctx, PW_EINVAL, "speed profile: first time %g s must be 0",
-                           c->speed_profile_t[0]);
-        }
-        for (size_t i = 0; i < c->n_speed_profile; i++) {
-            double t = c->speed_profile_t[i], v = c->speed_profile_v[i];
-            if (!isfinite(t) || (i > 0 && !(t > c->speed_profile_t[i - 1]))) {
-                return PW_FAIL(ctx, PW_EINVAL,
-                               "speed profile point %zu: time %g s is not finite or not after "
-                               "the previous one",
-                               i + 1, t);
-            }
-            if (!(v >= 0 && v <= 150)) {
-                return PW_FAIL(ctx, PW_EINVAL,
-                               "speed profile point %zu: speed %g m/s must be in [0, 150]", i + 1,
-                               v);
-            }
-        }
-    }
-    if (c->max_profile_points < 8 || c->max_profile_points > ((size_t)1 << 22)) {
-        return PW_FAIL(ctx, PW_EINVAL, "max_profile_points = %zu: must be in [8, 2^22]",
-                       c->max_profile_points);
-    }
-    return PW_OK;
-}
 
 static size_t count_maxwell(const pw_model *m)
 {
@@ -806,7 +672,7 @@ static N_Vector abstol_vector(pw_sim *s)
     for (size_t i = 0; i < s->N; i++) {
         /* Track states: displacements tk0 .. tk0 + nw2 - 1, then their velocities. */
         int vel = (i >= s->n && i < 2 * s->n) || (nw2 && i >= s->tk0 + nw2);
-        a[i] = vel ? s->cfg.atol * s->cfg.atol_omega_ref : s->cfg.atol;
+        a[i] = vel ? s->cfg.solver.atol * s->cfg.solver.atol_omega_ref : s->cfg.solver.atol;
     }
     return av;
 }
@@ -816,7 +682,7 @@ static pw_status init_solver_tol(pw_sim *s, N_Vector av)
 {
     pw_context *ctx = s->ctx;
     pw_status st = PW_OK;
-    if (s->cfg.method == PW_SIM_ARKODE) {
+    if (s->cfg.solver.method == PW_SIM_ARKODE) {
         s->mem = ERKStepCreate(rhs_cb, 0.0, s->y, s->sun);
         if (!s->mem) {
             return PW_FAIL(ctx, PW_EEXTERNAL, "ERKStepCreate failed (out of memory?)");
@@ -824,18 +690,19 @@ static pw_status init_solver_tol(pw_sim *s, N_Vector av)
         SUNCHECK(ERKStepSetErrHandlerFn(s->mem, ark_err, s), "ERKStepSetErrHandlerFn");
         SUNCHECK(ERKStepSetUserData(s->mem, s), "ERKStepSetUserData");
         if (av) {
-            SUNCHECK(ERKStepSVtolerances(s->mem, s->cfg.rtol, av), "ERKStepSVtolerances");
+            SUNCHECK(ERKStepSVtolerances(s->mem, s->cfg.solver.rtol, av), "ERKStepSVtolerances");
         } else {
-            SUNCHECK(ERKStepSStolerances(s->mem, s->cfg.rtol, s->cfg.atol), "ERKStepSStolerances");
+            SUNCHECK(ERKStepSStolerances(s->mem, s->cfg.solver.rtol, s->cfg.solver.atol),
+                     "ERKStepSStolerances");
         }
-        SUNCHECK(ERKStepSetOrder(s->mem, s->cfg.erk_order), "ERKStepSetOrder");
+        SUNCHECK(ERKStepSetOrder(s->mem, s->cfg.solver.erk_order), "ERKStepSetOrder");
         if (s->own_dense) {
             /* The degree ARKODE chooses for order 5 anyway, stated because dense_sample
              * evaluates exactly this interpolant. */
             SUNCHECK(ERKStepSetInterpolantDegree(s->mem, 4), "ERKStepSetInterpolantDegree");
         }
-        if (s->cfg.max_step_s > 0) {
-            SUNCHECK(ERKStepSetMaxStep(s->mem, s->cfg.max_step_s), "ERKStepSetMaxStep");
+        if (s->cfg.solver.max_step_s > 0) {
+            SUNCHECK(ERKStepSetMaxStep(s->mem, s->cfg.solver.max_step_s), "ERKStepSetMaxStep");
         }
         SUNCHECK(ERKStepSetMaxNumSteps(s->mem, -1), "ERKStepSetMaxNumSteps");
     } else {
@@ -847,9 +714,10 @@ static pw_status init_solver_tol(pw_sim *s, N_Vector av)
         SUNCHECK(CVodeInit(s->mem, rhs_cb, 0.0, s->y), "CVodeInit");
         SUNCHECK(CVodeSetUserData(s->mem, s), "CVodeSetUserData");
         if (av) {
-            SUNCHECK(CVodeSVtolerances(s->mem, s->cfg.rtol, av), "CVodeSVtolerances");
+            SUNCHECK(CVodeSVtolerances(s->mem, s->cfg.solver.rtol, av), "CVodeSVtolerances");
         } else {
-            SUNCHECK(CVodeSStolerances(s->mem, s->cfg.rtol, s->cfg.atol), "CVodeSStolerances");
+            SUNCHECK(CVodeSStolerances(s->mem, s->cfg.solver.rtol, s->cfg.solver.atol),
+                     "CVodeSStolerances");
         }
         s->A = SUNDenseMatrix((sunindextype)s->N, (sunindextype)s->N, s->sun);
         if (!s->A) {
@@ -860,8 +728,8 @@ static pw_status init_solver_tol(pw_sim *s, N_Vector av)
             return PW_FAIL(ctx, PW_EEXTERNAL, "SUNLinSol_Dense failed");
         }
         SUNCHECK(CVodeSetLinearSolver(s->mem, s->LS, s->A), "CVodeSetLinearSolver");
-        if (s->cfg.max_step_s > 0) {
-            SUNCHECK(CVodeSetMaxStep(s->mem, s->cfg.max_step_s), "CVodeSetMaxStep");
+        if (s->cfg.solver.max_step_s > 0) {
+            SUNCHECK(CVodeSetMaxStep(s->mem, s->cfg.solver.max_step_s), "CVodeSetMaxStep");
         }
         SUNCHECK(CVodeSetMaxNumSteps(s->mem, -1), "CVodeSetMaxNumSteps");
     }
@@ -872,7 +740,7 @@ fail:
 static pw_status init_solver(pw_sim *s)
 {
     N_Vector av = NULL;
-    if (s->cfg.atol_omega_ref > 0) {
+    if (s->cfg.solver.atol_omega_ref > 0) {
         av = abstol_vector(s);
         if (!av) {
             return PW_FAIL(s->ctx, PW_EEXTERNAL, "N_VClone failed (out of memory?)");
@@ -891,7 +759,7 @@ pw_status pw_sim_create(pw_context *ctx, const pw_model *m, const pw_sim_config 
     if (!m || !cfg) {
         return PW_FAIL(ctx, PW_EINVAL, "NULL model or config");
     }
-    pw_status st = check_config(ctx, cfg);
+    pw_status st = pw_sim_config_check(ctx, cfg);
     if (st != PW_OK) {
         return st;
     }
@@ -905,16 +773,16 @@ pw_status pw_sim_create(pw_context *ctx, const pw_model *m, const pw_sim_config 
     }
     s->ctx = ctx;
     s->cfg = *cfg;
-    s->polach = cfg->polach;
-    if (cfg->fast_math) {
+    s->polach = cfg->contact.polach;
+    if (cfg->solver.fast_math) {
         s->polach.fast_math = 1;
     }
     /* The speed table is copied (the config's arrays need not outlive create), with the
      * distances at its breakpoints. */
-    s->cfg.speed_profile_t = NULL;
-    s->cfg.speed_profile_v = NULL;
-    if (cfg->n_speed_profile > 0) {
-        size_t np = cfg->n_speed_profile;
+    s->cfg.speed.profile_t = NULL;
+    s->cfg.speed.profile_v = NULL;
+    if (cfg->speed.n_profile > 0) {
+        size_t np = cfg->speed.n_profile;
         s->prof_t = pw_calloc(ctx, np, sizeof *s->prof_t);
         s->prof_v = pw_calloc(ctx, np, sizeof *s->prof_v);
         s->prof_s = pw_calloc(ctx, np, sizeof *s->prof_s);
@@ -922,15 +790,15 @@ pw_status pw_sim_create(pw_context *ctx, const pw_model *m, const pw_sim_config 
             pw_sim_destroy(s);
             return PW_ENOMEM;
         }
-        memcpy(s->prof_t, cfg->speed_profile_t, np * sizeof *s->prof_t);
-        memcpy(s->prof_v, cfg->speed_profile_v, np * sizeof *s->prof_v);
+        memcpy(s->prof_t, cfg->speed.profile_t, np * sizeof *s->prof_t);
+        memcpy(s->prof_v, cfg->speed.profile_v, np * sizeof *s->prof_v);
         for (size_t i = 1; i < np; i++) {
             double h = s->prof_t[i] - s->prof_t[i - 1];
             s->prof_s[i] = s->prof_s[i - 1] + 0.5 * h * (s->prof_v[i - 1] + s->prof_v[i]);
         }
         s->n_prof = np;
-        s->cfg.speed_profile_t = s->prof_t;
-        s->cfg.speed_profile_v = s->prof_v;
+        s->cfg.speed.profile_t = s->prof_t;
+        s->cfg.speed.profile_v = s->prof_v;
     }
     size_t n = m->n_dof;
     s->n = n;
@@ -944,7 +812,7 @@ pw_status pw_sim_create(pw_context *ctx, const pw_model *m, const pw_sim_config 
     }
     s->n_wheels = m->n_wheels;
     s->n_sensors = m->n_sensors;
-    size_t P = cfg->max_profile_points;
+    size_t P = cfg->profile.max_points;
     double *Mm = NULL;
     s->Kp = pw_calloc(ctx, n * n, sizeof *s->Kp);
     s->C = pw_calloc(ctx, n * n, sizeof *s->C);
@@ -984,10 +852,10 @@ pw_status pw_sim_create(pw_context *ctx, const pw_model *m, const pw_sim_config 
     s->G = cp->young / (2.0 * (1.0 + cp->poisson));
     s->nu = cp->poisson;
     s->mu = cp->friction;
-    double gamma = isnan(cfg->contact_angle_rad) ? atan(cp->conicity) : cfg->contact_angle_rad;
+    double gamma = isnan(cfg->contact.angle_rad) ? atan(cp->conicity) : cfg->contact.angle_rad;
     s->cg = cos(gamma);
     s->sg = sin(gamma);
-    if (!(s->mu > 0) && cfg->contact != PW_SIM_CONTACT_NONE) {
+    if (!(s->mu > 0) && cfg->contact.model != PW_SIM_CONTACT_NONE) {
         st = PW_FAIL_AT(ctx, PW_EDATA, m->file, 0, 0, "contact.friction",
                         "contact.friction = %g: tangential contact needs a friction "
                         "coefficient > 0 (or contact none)",
@@ -1113,14 +981,14 @@ pw_status pw_sim_create(pw_context *ctx, const pw_model *m, const pw_sim_config 
             goto fail;
         }
     }
-    if (cfg->contact == PW_SIM_CONTACT_FASTSIM) {
-        st = pw_fastsim_create(ctx, &cfg->fastsim, &s->fs_rhs);
+    if (cfg->contact.model == PW_SIM_CONTACT_FASTSIM) {
+        st = pw_fastsim_create(ctx, &cfg->contact.fastsim, &s->fs_rhs);
         if (st != PW_OK) {
             goto fail;
         }
     }
-    if (cfg->output_contact == PW_SIM_CONTACT_FASTSIM) {
-        st = pw_fastsim_create(ctx, &cfg->output_fastsim, &s->fs_out);
+    if (cfg->contact.output_model == PW_SIM_CONTACT_FASTSIM) {
+        st = pw_fastsim_create(ctx, &cfg->contact.output_fastsim, &s->fs_out);
         if (st != PW_OK) {
             goto fail;
         }
@@ -1128,7 +996,7 @@ pw_status pw_sim_create(pw_context *ctx, const pw_model *m, const pw_sim_config 
 
     /* Track irregularity grids and splines (track.c; the vertical grid is the same as
      * before the lateral components existed). */
-    st = pw_track_create_(ctx, cfg, &s->track);
+    st = pw_track_create_(ctx, &cfg->track, &s->track);
     if (st != PW_OK) {
         goto fail;
     }
@@ -1149,7 +1017,7 @@ pw_status pw_sim_create(pw_context *ctx, const pw_model *m, const pw_sim_config 
     for (size_t e = 0; e < SIM_KMEMO; e++) {
         s->km_ab[e] = NAN; /* never equal: the first solves fill the memo */
     }
-    s->own_dense = cfg->method == PW_SIM_ARKODE && cfg->erk_order == 5;
+    s->own_dense = cfg->solver.method == PW_SIM_ARKODE && cfg->solver.erk_order == 5;
     if (s->own_dense) {
         double **vecs[] = {&s->rec_y, &s->rec_f, &s->h_yold, &s->h_fold, &s->h_fnew, &s->h_fa};
         for (size_t i = 0; i < sizeof vecs / sizeof *vecs; i++) {
@@ -1189,7 +1057,7 @@ void pw_sim_destroy(pw_sim *s)
     }
     pw_context *ctx = s->ctx;
     if (s->mem) {
-        if (s->cfg.method == PW_SIM_CVODE) {
+        if (s->cfg.solver.method == PW_SIM_CVODE) {
             CVodeFree(&s->mem);
         } else {
             ERKStepFree(&s->mem);
@@ -1256,10 +1124,10 @@ pw_status pw_sim_set_wheel_profile(pw_sim *s, size_t wheel, const double *r, siz
         return PW_FAIL(s->ctx, PW_EINVAL, "wheel %zu out of range (%zu wheels)", wheel,
                        s->n_wheels);
     }
-    if (n < 8 || n > s->cfg.max_profile_points) {
+    if (n < 8 || n > s->cfg.profile.max_points) {
         return PW_FAIL(s->ctx, PW_EINVAL,
                        "wheel %zu: profile of %zu points: need 8 to max_profile_points = %zu",
-                       wheel, n, s->cfg.max_profile_points);
+                       wheel, n, s->cfg.profile.max_points);
     }
     for (size_t k = 0; k < n; k++) {
         if (!(fabs(r[k]) < 0.05)) {
@@ -1313,7 +1181,7 @@ pw_status pw_sim_restart_track(pw_sim *s, const double *q, const double *qdot,
     pw_context *ctx = s->ctx;
     pw_status st = PW_OK;
     s->sun_msg[0] = 0;
-    if (s->cfg.method == PW_SIM_CVODE) {
+    if (s->cfg.solver.method == PW_SIM_CVODE) {
         SUNCHECK(CVodeReInit(s->mem, 0.0, s->y), "CVodeReInit");
     } else {
         SUNCHECK(ERKStepReInit(s->mem, rhs_cb, 0.0, s->y), "ERKStepReInit");
@@ -1350,12 +1218,12 @@ static pw_status deliver(pw_sim *s, size_t k, double t, const double *y)
         s->sensor_acc[i] = a;
     }
     s->samples++;
-    if (!s->cfg.on_sample) {
+    if (!s->on_sample) {
         return PW_OK;
     }
     pw_sim_sample smp;
     smp.index = k;
-    smp.t = (double)k * s->cfg.dt_out_s;
+    smp.t = (double)k * s->cfg.output.dt_s;
     smp.n_wheels = s->n_wheels;
     smp.wheels = s->ws;
     smp.n_sensors = s->n_sensors;
@@ -1365,7 +1233,7 @@ static pw_status deliver(pw_sim *s, size_t k, double t, const double *y)
     smp.qdot = y + n;
     smp.qddot = yd + n;
     speed_at(s, smp.t, &smp.speed_mps, &smp.distance_m);
-    return s->cfg.on_sample(s->cfg.user, &smp);
+    return s->on_sample(s->sample_user, &smp);
 }
 
 /* ---- dense output (ARKODE, erk_order 5) ------------------------------------------------- *
@@ -1451,7 +1319,7 @@ pw_status pw_sim_advance(pw_sim *s, double t_until)
 {
     pw_context *ctx = s->ctx;
     pw_status st = PW_OK;
-    double dt = s->cfg.dt_out_s;
+    double dt = s->cfg.output.dt_s;
     if (!isfinite(t_until)) {
         return PW_FAIL(ctx, PW_EINVAL, "t_until = %g: must be finite", t_until);
     }
@@ -1466,7 +1334,7 @@ pw_status pw_sim_advance(pw_sim *s, double t_until)
     if (!(t_until > s->t)) {
         return PW_OK;
     }
-    int cv = s->cfg.method == PW_SIM_CVODE;
+    int cv = s->cfg.solver.method == PW_SIM_CVODE;
     s->sun_msg[0] = 0;
     SUNCHECK(cv ? CVodeSetStopTime(s->mem, t_until) : ERKStepSetStopTime(s->mem, t_until),
              cv ? "CVodeSetStopTime" : "ERKStepSetStopTime");
@@ -1496,11 +1364,11 @@ pw_status pw_sim_advance(pw_sim *s, double t_until)
                 cv ? CVodeGetReturnFlagName(flag) : ERKStepGetReturnFlagName(flag),
                 s->sun_msg[0] ? ": " : "", s->sun_msg);
         }
-        if (++steps > s->cfg.max_steps) {
+        if (++steps > s->cfg.solver.max_steps) {
             return PW_FAIL(ctx, PW_ECONVERGE,
                            "more than max_steps = %ld solver steps before t = %g s (now at %.9g "
                            "s): the problem is stiff (try method cvode) or the tolerances tight",
-                           s->cfg.max_steps, t_until, (double)tret);
+                           s->cfg.solver.max_steps, t_until, (double)tret);
         }
         double *yt = N_VGetArrayPointer(s->ytmp);
         if (s->own_dense) {
@@ -1584,7 +1452,7 @@ void pw_sim_get_stats(const pw_sim *s, pw_sim_stats *out)
     memset(out, 0, sizeof *out);
     long v = 0;
     sunrealtype h = 0;
-    if (s->cfg.method == PW_SIM_CVODE) {
+    if (s->cfg.solver.method == PW_SIM_CVODE) {
         if (CVodeGetNumSteps(s->mem, &v) >= 0) {
             out->steps = v;
         }

@@ -32,6 +32,8 @@
 struct pw_sweep {
     pw_context *ctx;
     pw_sweep_config cfg;
+    pw_sweep_point_fn on_point; /* pw_sweep_set_point_fn; NULL: none */
+    void *point_user;
     size_t n_speeds, n_polygons, n_sensors, n_wheels;
     double *speeds;
     pw_polygon *polys;
@@ -157,19 +159,21 @@ static pw_status check_config(pw_context *ctx, const pw_sweep_config *c)
     if (!(c->measure_s > 0 && c->measure_s <= 1e4)) {
         return PW_FAIL(ctx, PW_EINVAL, "measure_s = %g: must be in (0, 1e4] s", c->measure_s);
     }
-    if (!(c->sim.dt_out_s >= 1e-7 && c->sim.dt_out_s <= 1)) {
-        return PW_FAIL(ctx, PW_EINVAL, "sim.dt_out_s = %g: must be in [1e-7, 1] s",
-                       c->sim.dt_out_s);
+    size_t n_out;
+    const pw_setting *out_rows = pw_sim_output_settings(&n_out);
+    pw_status st = pw_settings_check(ctx, out_rows, n_out, &c->sim.output);
+    if (st != PW_OK) {
+        return st;
     }
-    if (c->measure_s / c->sim.dt_out_s < 8) {
+    if (c->measure_s / c->sim.output.dt_s < 8) {
         return PW_FAIL(ctx, PW_EINVAL,
-                       "measure_s = %g s holds fewer than 8 output samples of dt_out = %g s",
-                       c->measure_s, c->sim.dt_out_s);
+                       "measure_s = %g s holds fewer than 8 output samples of output.dt_s = %g s",
+                       c->measure_s, c->sim.output.dt_s);
     }
-    if (c->measure_s / c->sim.dt_out_s > 1e8) {
+    if (c->measure_s / c->sim.output.dt_s > 1e8) {
         return PW_FAIL(ctx, PW_EINVAL,
-                       "measure_s / dt_out = %g samples: at most 1e8 per sensor window",
-                       c->measure_s / c->sim.dt_out_s);
+                       "measure_s / output.dt_s = %g samples: at most 1e8 per sensor window",
+                       c->measure_s / c->sim.output.dt_s);
     }
     return PW_OK;
 }
@@ -218,7 +222,7 @@ pw_status pw_sweep_create(pw_context *ctx, pw_model *model, const pw_sweep_confi
     s->cfg = *cfg;
     s->n_speeds = cfg->n_speeds;
     s->n_polygons = cfg->n_polygons;
-    s->dt = cfg->sim.dt_out_s;
+    s->dt = cfg->sim.output.dt_s;
     s->speeds = pw_calloc(ctx, s->n_speeds, sizeof *s->speeds);
     s->polys = pw_calloc(ctx, s->n_polygons ? s->n_polygons : 1, sizeof *s->polys);
     s->poly_wheel = pw_calloc(ctx, s->n_polygons ? s->n_polygons : 1, sizeof *s->poly_wheel);
@@ -241,19 +245,18 @@ pw_status pw_sweep_create(pw_context *ctx, pw_model *model, const pw_sweep_confi
 
     /* The first simulation tells the wheel count; the others follow with the same config. */
     pw_sim_config sc = cfg->sim;
-    sc.max_profile_points = cfg->profile_points;
-    sc.on_sample = on_sample;
-    sc.user = s;
+    sc.profile.max_points = cfg->profile_points;
     for (size_t i = 0; i < s->n_speeds; i++) {
-        sc.speed_mps = s->speeds[i];
+        sc.speed.v_mps = s->speeds[i];
         /* A sweep point runs at one constant speed: any speed profile is ignored. */
-        sc.speed_profile_t = NULL;
-        sc.speed_profile_v = NULL;
-        sc.n_speed_profile = 0;
+        sc.speed.profile_t = NULL;
+        sc.speed.profile_v = NULL;
+        sc.speed.n_profile = 0;
         st = pw_sim_create(ctx, model, &sc, &s->sims[i]);
         if (st != PW_OK) {
             goto fail;
         }
+        pw_sim_set_sample_fn(s->sims[i], on_sample, s);
         if (i == 0) {
             s->n_wheels = pw_sim_wheel_count(s->sims[0]);
             s->n_sensors = pw_model_sensor_count(model);
@@ -472,7 +475,15 @@ pw_status pw_sweep_run_speed(pw_sweep *s, size_t i)
     return PW_OK;
 }
 
-pw_status pw_sweep_run(pw_sweep *s, pw_sweep_fn on_point, void *user)
+void pw_sweep_set_point_fn(pw_sweep *s, pw_sweep_point_fn fn, void *user)
+{
+    if (s) {
+        s->on_point = fn;
+        s->point_user = user;
+    }
+}
+
+pw_status pw_sweep_run(pw_sweep *s)
 {
     if (!s) {
         return PW_EINVAL;
@@ -485,10 +496,10 @@ pw_status pw_sweep_run(pw_sweep *s, pw_sweep_fn on_point, void *user)
         if (st != PW_OK) {
             return st;
         }
-        if (on_point) {
+        if (s->on_point) {
             pw_sweep_point pt;
             pw_sweep_result(s, i, &pt);
-            st = on_point(user, &pt);
+            st = s->on_point(s->point_user, &pt);
             if (st != PW_OK) {
                 return st;
             }

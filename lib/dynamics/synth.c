@@ -330,8 +330,10 @@ struct pw_synth {
     synth_run *runs;
     /* run state */
     synth_run *cur;
-    pw_synth_frame_fn on_frame;
-    void *user;
+    pw_synth_frame_fn on_frame; /* pw_synth_set_frame_fn */
+    void *frame_user;
+    pw_synth_progress_fn on_progress; /* pw_synth_set_progress_fn */
+    void *progress_user;
     double *in, *out, *val;
     gauss_rng *rng;
     size_t delivered;
@@ -726,7 +728,7 @@ static pw_status parse_run(loader *L, const pw_yaml_node *n, size_t idx, synth_r
     st = st ? st : get_str(L, n, "notes", &r->notes);
     r->months = NAN;
     st = st ? st : get_num(L, n, "months_since_reprofiling", where, 0, 1200, &r->months);
-    double tseed = (double)sy->sim_cfg.track_seed, nseed = NAN;
+    double tseed = (double)sy->sim_cfg.track.seed, nseed = NAN;
     st = st ? st : get_num(L, n, "track_seed", where, 0, 9007199254740992.0, &tseed);
     st = st ? st : get_num(L, n, "noise_seed", where, 0, 9007199254740992.0, &nseed);
     if (st != PW_OK) {
@@ -855,14 +857,15 @@ static pw_status parse_run(loader *L, const pw_yaml_node *n, size_t idx, synth_r
     }
     /* Simulation and decimator of this run. */
     pw_sim_config cfg = sy->sim_cfg;
-    cfg.speed_profile_t = r->prof_t;
-    cfg.speed_profile_v = r->prof_v;
-    cfg.n_speed_profile = r->n_prof;
-    cfg.speed_mps = r->prof_v[0];
-    cfg.track_seed = r->track_seed;
-    cfg.on_sample = on_sim_sample;
-    cfg.user = sy;
+    cfg.speed.profile_t = r->prof_t;
+    cfg.speed.profile_v = r->prof_v;
+    cfg.speed.n_profile = r->n_prof;
+    cfg.speed.v_mps = r->prof_v[0];
+    cfg.track.seed = r->track_seed;
     st = pw_sim_create(ctx, sy->model, &cfg, &r->sim);
+    if (st == PW_OK) {
+        pw_sim_set_sample_fn(r->sim, on_sim_sample, sy);
+    }
     for (size_t w = 0; st == PW_OK && w < nw; w++) {
         st = pw_sim_set_wheel_profile(r->sim, w, grids + w * P, P);
     }
@@ -1148,38 +1151,66 @@ static pw_status parse_model(loader *L, const pw_yaml_node *n)
     return pw_model_assemble(ctx, sy->model, NULL, NULL, NULL, NULL, NULL);
 }
 
+/* The spec's short names in `simulation:` and the settings they stand for (every solver.* and
+ * contact.* key of the simulation's tables is accepted as well, docs/synth.md). */
+static const char *const sim_alias_[][2] = {
+    {"method", "solver.method"},
+    {"contact", "contact.model"},
+    {"rtol", "solver.rtol"},
+    {"atol", "solver.atol"},
+    {"erk_order", "solver.erk_order"},
+    {"profile_ramp_s", "profile.ramp_s"},
+    {"creep_speed_floor_mps", "contact.creep_speed_floor_mps"},
+};
+
 static pw_status parse_sim(loader *L, const pw_yaml_node *n)
 {
-    static const char *const k[] = {
-        "method",    "contact",        "rtol",           "atol",
-        "erk_order", "profile_points", "profile_ramp_s", "creep_speed_floor_mps"};
+    enum { NALIAS = sizeof sim_alias_ / sizeof *sim_alias_, MAXK = 64 };
     pw_synth *sy = L->sy;
     pw_sim_config *c = &sy->sim_cfg;
-    pw_status st = keys(L, n, "simulation", k, NKEYS_(k));
+    const char *k[MAXK];
+    size_t nk = 0;
+    for (size_t i = 0; i < NALIAS; i++) {
+        k[nk++] = sim_alias_[i][0];
+    }
+    k[nk++] = "profile_points";
+    size_t ns, nc;
+    const pw_setting *solver = pw_sim_solver_settings(&ns);
+    const pw_setting *contact = pw_sim_contact_settings(&nc);
+    for (size_t i = 0; i < ns && nk < MAXK; i++) {
+        k[nk++] = solver[i].key;
+    }
+    for (size_t i = 0; i < nc && nk < MAXK; i++) {
+        k[nk++] = contact[i].key;
+    }
+    pw_status st = keys(L, n, "simulation", k, nk);
     if (st != PW_OK) {
         return st;
     }
-    static const char *const methods[] = {"arkode", "cvode"};
-    static const char *const contacts[] = {"fastsim", "polach", "linear", "none"};
-    int v = 0;
-    if (pw_yaml_get(n, "method")) {
-        st = parse_choice(L, pw_yaml_get(n, "method"), "method", methods, 2, &v);
-        c->method = v ? PW_SIM_CVODE : PW_SIM_ARKODE;
+    for (size_t i = 0; i < pw_yaml_size(n) && st == PW_OK; i++) {
+        const char *key = pw_yaml_scalar(pw_yaml_key(n, i));
+        const pw_yaml_node *v = pw_yaml_item(n, i);
+        if (strcmp(key, "profile_points") == 0) {
+            continue;
+        }
+        const char *full = key;
+        for (size_t j = 0; j < NALIAS; j++) {
+            if (strcmp(key, sim_alias_[j][0]) == 0) {
+                full = sim_alias_[j][1];
+            }
+        }
+        const char *text = scalar(L, v, key, &st);
+        if (!text) {
+            return st;
+        }
+        if (pw_sim_config_set(L->ctx, c, full, text) != PW_OK) {
+            char msg[512];
+            snprintf(msg, sizeof msg, "%s", pw_context_message(L->ctx));
+            return pw_yaml_fail(L->ctx, PW_ECONFIG, L->doc, v, key, "simulation.%s: %s", key, msg);
+        }
     }
-    if (st == PW_OK && pw_yaml_get(n, "contact")) {
-        st = parse_choice(L, pw_yaml_get(n, "contact"), "contact", contacts, 4, &v);
-        c->contact = (pw_sim_contact)v;
-    }
-    double order = c->erk_order, pts = (double)sy->profile_points;
-    st = st ? st : get_num(L, n, "rtol", "simulation", 1e-12, 1e-2, &c->rtol);
-    st = st ? st : get_num(L, n, "atol", "simulation", 1e-16, 1, &c->atol);
-    st = st ? st : get_num(L, n, "erk_order", "simulation", 2, 8, &order);
-    st = st ? st : get_num(L, n, "profile_points", "simulation", 8, 1 << 20, &pts);
-    st = st ? st : get_num(L, n, "profile_ramp_s", "simulation", 0, 100, &c->profile_ramp_s);
-    st = st ? st
-            : get_num(L, n, "creep_speed_floor_mps", "simulation", 0, 150,
-                      &c->creep_speed_floor_mps);
-    c->erk_order = (int)order;
+    double pts = (double)sy->profile_points;
+    st = get_num(L, n, "profile_points", "simulation", 8, 1 << 20, &pts);
     sy->profile_points = (size_t)pts;
     return st;
 }
@@ -1208,7 +1239,7 @@ static pw_status parse_logger(loader *L, const pw_yaml_node *n, double *seed)
                           "[1e-7, 1] s",
                           dt);
     }
-    sy->sim_cfg.dt_out_s = dt;
+    sy->sim_cfg.output.dt_s = dt;
     return st;
 }
 
@@ -1227,16 +1258,16 @@ static pw_status parse_track(loader *L, const pw_yaml_node *n)
             return st;
         }
         if (strcmp(s, "none") == 0) {
-            c->track_av = 0;
+            c->track.av = 0;
         } else if (strcmp(s, "low") == 0) {
-            c->track_av = PW_TRACK_AV_LOW; /* German spectra, low disturbance [m rad] */
-            c->track_aa = PW_TRACK_AA_LOW;
+            c->track.av = PW_TRACK_AV_LOW; /* German spectra, low disturbance [m rad] */
+            c->track.aa = PW_TRACK_AA_LOW;
         } else if (strcmp(s, "high") == 0) {
-            c->track_av = PW_TRACK_AV_HIGH; /* high disturbance */
-            c->track_aa = PW_TRACK_AA_HIGH;
+            c->track.av = PW_TRACK_AV_HIGH; /* high disturbance */
+            c->track.aa = PW_TRACK_AA_HIGH;
         } else {
-            if (pw_yaml_double(ctx, L->doc, irr, "irregularity", &c->track_av) != PW_OK ||
-                !(c->track_av >= 0 && c->track_av <= 1e-3)) {
+            if (pw_yaml_double(ctx, L->doc, irr, "irregularity", &c->track.av) != PW_OK ||
+                !(c->track.av >= 0 && c->track.av <= 1e-3)) {
                 return pw_yaml_fail(ctx, PW_ECONFIG, L->doc, irr, "irregularity",
                                     "track.irregularity: none | low | high | A_v [m rad] in [0, "
                                     "1e-3]");
@@ -1247,33 +1278,36 @@ static pw_status parse_track(loader *L, const pw_yaml_node *n)
             return PW_ENOMEM;
         }
     }
-    /* Components (default all three: vertical, lateral = alignment, cross-level) and an
-     * explicit alignment coefficient (default: the German level that goes with A_v). */
-    const pw_yaml_node *comp = pw_yaml_get(n, "components");
-    if (st == PW_OK && comp) {
-        const char *s = scalar(L, comp, "components", &st);
-        if (!s) {
+    /* Components (default all three: vertical, lateral = alignment, cross-level), an explicit
+     * alignment coefficient (default: the German level that goes with A_v), seed and period:
+     * through the track settings table. */
+    static const char *const tk[][2] = {{"components", "track.components"},
+                                        {"alignment_aa_m_rad", "track.aa"},
+                                        {"seed", "track.seed"},
+                                        {"length_m", "track.length_m"}};
+    for (size_t i = 0; i < sizeof tk / sizeof *tk && st == PW_OK; i++) {
+        const pw_yaml_node *v = pw_yaml_get(n, tk[i][0]);
+        if (!v) {
+            continue;
+        }
+        const char *text = scalar(L, v, tk[i][0], &st);
+        if (!text) {
             return st;
         }
-        if (pw_track_components_parse(ctx, s, &c->track_components) != PW_OK) {
-            char msg[256];
+        if (pw_sim_config_set(ctx, c, tk[i][1], text) != PW_OK) {
+            char msg[512];
             snprintf(msg, sizeof msg, "%s", pw_context_message(ctx));
-            return pw_yaml_fail(ctx, PW_ECONFIG, L->doc, comp, "components", "track.components: %s",
+            return pw_yaml_fail(ctx, PW_ECONFIG, L->doc, v, tk[i][0], "track.%s: %s", tk[i][0],
                                 msg);
         }
     }
-    st = st ? st : get_num(L, n, "alignment_aa_m_rad", "track", 0, 1e-3, &c->track_aa);
-    double seed = (double)c->track_seed;
-    st = st ? st : get_num(L, n, "seed", "track", 0, 9007199254740992.0, &seed);
-    st = st ? st : get_num(L, n, "length_m", "track", 1, 1e6, &c->track_length_m);
-    c->track_seed = (unsigned long long)seed;
     const pw_yaml_node *wl = pw_yaml_get(n, "wavelengths_m");
     if (st == PW_OK && wl) {
         if (pw_yaml_type(wl) != PW_YAML_SEQUENCE || pw_yaml_size(wl) != 2 ||
             pw_yaml_double(ctx, L->doc, pw_yaml_item(wl, 0), "wavelengths_m",
-                           &c->track_lambda_min_m) != PW_OK ||
+                           &c->track.lambda_min_m) != PW_OK ||
             pw_yaml_double(ctx, L->doc, pw_yaml_item(wl, 1), "wavelengths_m",
-                           &c->track_lambda_max_m) != PW_OK) {
+                           &c->track.lambda_max_m) != PW_OK) {
             return pw_yaml_fail(ctx, PW_ECONFIG, L->doc, wl, "wavelengths_m",
                                 "track.wavelengths_m must be [min, max] [m]");
         }
@@ -1324,7 +1358,7 @@ static pw_status load_spec(loader *L)
     if (st != PW_OK) {
         return st;
     }
-    sy->sim_cfg.max_profile_points = sy->profile_points;
+    sy->sim_cfg.profile.max_points = sy->profile_points;
     const pw_yaml_node *chs = pw_yaml_get(root, "channels");
     if (pw_yaml_type(chs) != PW_YAML_SEQUENCE || pw_yaml_size(chs) < 1 ||
         pw_yaml_size(chs) > MAX_CHAN) {
@@ -1394,7 +1428,7 @@ pw_status pw_synth_create(pw_context *ctx, const char *spec_path, pw_synth **out
     pw_sim_config_init(&sy->sim_cfg);
     /* Accelerations only: no separate output contact model (the wear quantities are not
      * written), Polach in the equations (docs/dynamics.md, "Performance"). */
-    sy->sim_cfg.output_contact = PW_SIM_CONTACT_SAME;
+    sy->sim_cfg.contact.output_model = PW_SIM_CONTACT_SAME;
     sy->profile_points = 2048;
     pw_yaml_doc *doc = NULL;
     pw_status st = sy->spec_path ? pw_yaml_load(ctx, spec_path, &doc) : PW_ENOMEM;
@@ -1525,12 +1559,28 @@ static pw_status on_sim_sample(void *user, const pw_sim_sample *s)
     }
     double t = (double)j / sy->fs;
     sy->delivered++;
-    return sy->on_frame ? sy->on_frame(sy->user, j, t, pw_sim_speed(r->sim, t), sy->val, sy->n_ch)
-                        : PW_OK;
+    return sy->on_frame
+               ? sy->on_frame(sy->frame_user, j, t, pw_sim_speed(r->sim, t), sy->val, sy->n_ch)
+               : PW_OK;
 }
 
-pw_status pw_synth_run(pw_synth *sy, size_t run, pw_synth_frame_fn on_frame,
-                       pw_synth_progress_fn on_progress, void *user)
+void pw_synth_set_frame_fn(pw_synth *sy, pw_synth_frame_fn fn, void *user)
+{
+    if (sy) {
+        sy->on_frame = fn;
+        sy->frame_user = user;
+    }
+}
+
+void pw_synth_set_progress_fn(pw_synth *sy, pw_synth_progress_fn fn, void *user)
+{
+    if (sy) {
+        sy->on_progress = fn;
+        sy->progress_user = user;
+    }
+}
+
+pw_status pw_synth_run(pw_synth *sy, size_t run)
 {
     if (run >= sy->n_runs) {
         return PW_FAIL(sy->ctx, PW_EINVAL, "run %zu out of range (%zu runs)", run, sy->n_runs);
@@ -1548,18 +1598,17 @@ pw_status pw_synth_run(pw_synth *sy, size_t run, pw_synth_frame_fn on_frame,
         sy->rng[c].has_spare = 0;
     }
     sy->cur = r;
-    sy->on_frame = on_frame;
-    sy->user = user;
     sy->delivered = 0;
     /* Inputs up to (n_frames - 1) D + M: the zero-phase filter looks M samples ahead. */
     size_t K = (r->n_frames - 1) * sy->dec_cfg.factor + pw_decimator_delay(r->dec);
-    double dt = sy->sim_cfg.dt_out_s, t_end = (double)K * dt;
+    double dt = sy->sim_cfg.output.dt_s, t_end = (double)K * dt;
     double chunk = 1.0;
     for (double t = chunk; st == PW_OK; t += chunk) {
         double tu = t < t_end ? t : t_end;
         st = pw_sim_advance(r->sim, tu);
-        if (on_progress) {
-            on_progress(user, tu < r->duration ? tu : r->duration, r->duration);
+        if (st == PW_OK && sy->on_progress) {
+            st = sy->on_progress(sy->progress_user, tu < r->duration ? tu : r->duration,
+                                 r->duration);
         }
         if (tu >= t_end) {
             break;
@@ -1684,16 +1733,16 @@ pw_status pw_synth_write_settings(pw_context *ctx, const pw_synth *sy, FILE *f)
             "normal_contact: \"Hertz N = C_H delta^1.5, loss of contact\", profile_points: %zu, "
             "profile_interpolation: periodic cubic spline, profile_ramp_s: %.10g, "
             "creep_speed_floor_mps: %.10g, dt_s: %.10g}\n",
-            pw_sim_method_name(c->method), c->erk_order, c->rtol, c->atol,
-            pw_sim_contact_name(c->contact), sy->profile_points, c->profile_ramp_s,
-            c->creep_speed_floor_mps, c->dt_out_s);
+            pw_sim_method_name(c->solver.method), c->solver.erk_order, c->solver.rtol,
+            c->solver.atol, pw_sim_contact_name(c->contact.model), sy->profile_points,
+            c->profile.ramp_s, c->contact.creep_speed_floor_mps, c->output.dt_s);
     fprintf(f,
             "logger: {fs_hz: %.10g, resampling: \"simulation at oversample x fs, zero-phase Kaiser "
             "FIR low-pass, decimation\", oversample: %zu, passband: %.10g, stopband_db: %.10g, "
             "fir_taps: %zu}\n",
             sy->fs, sy->dec_cfg.factor, sy->dec_cfg.passband, sy->dec_cfg.stopband_db,
             sy->n_runs ? pw_decimator_taps(sy->runs[0].dec) : (size_t)0);
-    if (c->track_av > 0) {
+    if (c->track.av > 0) {
         char cl[64];
         fprintf(f,
                 "track: {irregularity: german_vertical, name: \"%s\", av_m_rad: %.10g, length_m: "
@@ -1701,10 +1750,10 @@ pw_status pw_synth_write_settings(pw_context *ctx, const pw_synth *sy, FILE *f)
                 "%.10g, cross_level: \"(A_v/b^2) Oc^2 O^2/((O^2+Or^2)(O^2+Oc^2)(O^2+Os^2)), Os "
                 "0.4380 rad/m, b 0.75 m, rails z_v +- b_c theta_c\", phases: \"independent per "
                 "component, from the seed\"}\n",
-                sy->track_name ? sy->track_name : "", c->track_av, c->track_length_m,
-                c->track_lambda_min_m, c->track_lambda_max_m,
-                pw_track_components_name(c->track_components, cl, sizeof cl),
-                isnan(c->track_aa) ? pw_track_german_aa(c->track_av) : c->track_aa);
+                sy->track_name ? sy->track_name : "", c->track.av, c->track.length_m,
+                c->track.lambda_min_m, c->track.lambda_max_m,
+                pw_track_components_name(c->track.components, cl, sizeof cl),
+                isnan(c->track.aa) ? pw_track_german_aa(c->track.av) : c->track.aa);
     } else {
         fprintf(f, "track: {irregularity: none, rail: rigid}\n");
     }

@@ -208,76 +208,63 @@ void pw_track_generate_(double av, double length, double lambda_min, double lamb
     }
 }
 
-size_t pw_track_grid_points(const pw_sim_config *cfg)
+size_t pw_track_grid_points(const pw_sim_track_config *cfg)
 {
-    size_t nt = (size_t)ceil(8.0 * cfg->track_length_m / cfg->track_lambda_min_m);
+    size_t nt = (size_t)ceil(8.0 * cfg->length_m / cfg->lambda_min_m);
     return nt < 16 ? 16 : nt;
 }
 
-int pw_track_active_(const pw_sim_config *cfg)
+int pw_track_active_(const pw_sim_track_config *cfg)
 {
-    return cfg->track_av > 0 || cfg->track_harmonic_wavelength_m > 0;
+    return cfg->av > 0 || cfg->harmonic_wavelength_m > 0;
 }
 
 /* Harmonic index of the single-harmonic input (0 if none). */
-static size_t harmonic_index(const pw_sim_config *cfg)
+static size_t harmonic_index(const pw_sim_track_config *cfg)
 {
-    return (size_t)floor(cfg->track_length_m / cfg->track_harmonic_wavelength_m + 0.5);
+    return (size_t)floor(cfg->length_m / cfg->harmonic_wavelength_m + 0.5);
 }
 
-pw_status pw_track_check_(pw_context *ctx, const pw_sim_config *c)
+pw_status pw_track_check_(pw_context *ctx, const pw_sim_track_config *c)
 {
-    if (c->track_components & ~PW_TRACK_ALL) {
-        return PW_FAIL(ctx, PW_EINVAL, "track_components = %#x: only PW_TRACK_* bits (0..7)",
-                       c->track_components);
-    }
-    if (!isnan(c->track_aa) && !(c->track_aa >= 0 && c->track_aa <= 1e-3)) {
-        return PW_FAIL(ctx, PW_EINVAL, "track_aa = %g: must be NaN or in [0, 1e-3] m rad",
-                       c->track_aa);
-    }
-    double wl = c->track_harmonic_wavelength_m;
-    if (!(wl >= 0) || !isfinite(wl)) {
-        return PW_FAIL(ctx, PW_EINVAL, "track_harmonic_wavelength_m = %g: must be finite and >= 0",
-                       wl);
-    }
-    if (!(fabs(c->track_harmonic_z_m) < 0.05) || !(fabs(c->track_harmonic_y_m) < 0.05) ||
-        !(fabs(c->track_harmonic_cl_rad) < 0.05)) {
-        return PW_FAIL(ctx, PW_EINVAL,
-                       "track harmonic amplitudes z %g m, y %g m, cross-level %g rad: each must "
-                       "be below 0.05 in magnitude",
-                       c->track_harmonic_z_m, c->track_harmonic_y_m, c->track_harmonic_cl_rad);
+    /* Every field's own range (the track table), then what a row cannot say. */
+    size_t nrows;
+    const pw_setting *rows = pw_sim_track_settings(&nrows);
+    pw_status st = pw_settings_check(ctx, rows, nrows, c);
+    if (st != PW_OK) {
+        return st;
     }
     if (!pw_track_active_(c)) {
         return PW_OK;
     }
-    if (!(c->track_lambda_min_m > 0 && c->track_lambda_max_m > c->track_lambda_min_m &&
-          c->track_length_m >= c->track_lambda_max_m) ||
-        !isfinite(c->track_length_m)) {
+    if (!(c->lambda_min_m > 0 && c->lambda_max_m > c->lambda_min_m &&
+          c->length_m >= c->lambda_max_m) ||
+        !isfinite(c->length_m)) {
         return PW_FAIL(ctx, PW_EINVAL,
                        "track: need 0 < lambda_min (%g) < lambda_max (%g) <= length (%g) m",
-                       c->track_lambda_min_m, c->track_lambda_max_m, c->track_length_m);
+                       c->lambda_min_m, c->lambda_max_m, c->length_m);
     }
-    if (8.0 * c->track_length_m / c->track_lambda_min_m > (double)((size_t)1 << 22)) {
+    if (8.0 * c->length_m / c->lambda_min_m > (double)((size_t)1 << 22)) {
         return PW_FAIL(ctx, PW_EINVAL,
                        "track: length / lambda_min = %g needs more than 2^22 grid points "
                        "(8 per shortest wavelength)",
-                       c->track_length_m / c->track_lambda_min_m);
+                       c->length_m / c->lambda_min_m);
     }
+    double wl = c->harmonic_wavelength_m;
     if (wl > 0) {
-        double k = c->track_length_m / wl;
-        if (!(wl >= c->track_lambda_min_m && wl <= c->track_length_m) ||
-            fabs(k - floor(k + 0.5)) > 1e-9 * k) {
+        double k = c->length_m / wl;
+        if (!(wl >= c->lambda_min_m && wl <= c->length_m) || fabs(k - floor(k + 0.5)) > 1e-9 * k) {
             return PW_FAIL(ctx, PW_EINVAL,
-                           "track_harmonic_wavelength_m = %g: must lie in [lambda_min %g, "
+                           "track.harmonic_wavelength_m = %g: must lie in [lambda_min %g, "
                            "length %g] m and divide the length",
-                           wl, c->track_lambda_min_m, c->track_length_m);
+                           wl, c->lambda_min_m, c->length_m);
         }
     }
     return PW_OK;
 }
 
-pw_status pw_track_realise(pw_context *ctx, const pw_sim_config *cfg, unsigned component, size_t n,
-                           double *out)
+pw_status pw_track_realise(pw_context *ctx, const pw_sim_track_config *cfg, unsigned component,
+                           size_t n, double *out)
 {
     if (!cfg || !out) {
         return PW_FAIL(ctx, PW_EINVAL, "NULL track config or output");
@@ -291,17 +278,14 @@ pw_status pw_track_realise(pw_context *ctx, const pw_sim_config *cfg, unsigned c
     if (st != PW_OK) {
         return st;
     }
-    if (!(cfg->track_av >= 0 && cfg->track_av <= 1e-3)) {
-        return PW_FAIL(ctx, PW_EINVAL, "track_av = %g: must be in [0, 1e-3] m rad", cfg->track_av);
-    }
     if (!pw_track_active_(cfg)) {
         return PW_FAIL(ctx, PW_EINVAL,
-                       "no track irregularity: track_av and track_harmonic_wavelength_m are 0");
+                       "no track irregularity: track.av and track.harmonic_wavelength_m are 0");
     }
-    double L = cfg->track_length_m;
+    double L = cfg->length_m;
     size_t k0, k1;
-    band(L, cfg->track_lambda_min_m, cfg->track_lambda_max_m, &k0, &k1);
-    int harmonic = cfg->track_harmonic_wavelength_m > 0;
+    band(L, cfg->lambda_min_m, cfg->lambda_max_m, &k0, &k1);
+    int harmonic = cfg->harmonic_wavelength_m > 0;
     size_t kh = harmonic ? harmonic_index(cfg) : 0;
     size_t kmax = harmonic ? kh : k1;
     if (n < 16 || n > ((size_t)1 << 22) || n <= 2 * kmax) {
@@ -310,9 +294,9 @@ pw_status pw_track_realise(pw_context *ctx, const pw_sim_config *cfg, unsigned c
                        2 * kmax);
     }
     if (harmonic) {
-        double a = component == PW_TRACK_VERTICAL    ? cfg->track_harmonic_z_m
-                   : component == PW_TRACK_ALIGNMENT ? cfg->track_harmonic_y_m
-                                                     : cfg->track_harmonic_cl_rad;
+        double a = component == PW_TRACK_VERTICAL    ? cfg->harmonic_z_m
+                   : component == PW_TRACK_ALIGNMENT ? cfg->harmonic_y_m
+                                                     : cfg->harmonic_cl_rad;
         for (size_t j = 0; j < n; j++) {
             size_t kj = (kh * j) % n;
             out[j] = a * cos(2.0 * PW_PI * (double)kj / (double)n);
@@ -320,21 +304,20 @@ pw_status pw_track_realise(pw_context *ctx, const pw_sim_config *cfg, unsigned c
         return PW_OK;
     }
     if (component == PW_TRACK_VERTICAL) {
-        pw_track_generate_(cfg->track_av, L, cfg->track_lambda_min_m, cfg->track_lambda_max_m,
-                           cfg->track_seed, n, out);
+        pw_track_generate_(cfg->av, L, cfg->lambda_min_m, cfg->lambda_max_m, cfg->seed, n, out);
         return PW_OK;
     }
-    double aa = isnan(cfg->track_aa) ? pw_track_german_aa(cfg->track_av) : cfg->track_aa;
+    double aa = isnan(cfg->aa) ? pw_track_german_aa(cfg->av) : cfg->aa;
     size_t bins = n / 2 + 1;
     double *c = pw_calloc(ctx, 2 * bins, sizeof *c);
     if (!c) {
         return PW_ENOMEM;
     }
     double dom = 2.0 * PW_PI / L;
-    unsigned long long state = stream_start(cfg->track_seed, component);
+    unsigned long long state = stream_start(cfg->seed, component);
     for (size_t k = k0; k <= k1; k++) {
         double om = dom * (double)k;
-        double amp = sqrt(2.0 * pw_track_psd(component, cfg->track_av, aa, om) * dom);
+        double amp = sqrt(2.0 * pw_track_psd(component, cfg->av, aa, om) * dom);
         double phase = uniform_phase(&state);
         c[2 * k] = amp * cos(phase);
         c[2 * k + 1] = amp * sin(phase);
@@ -347,7 +330,7 @@ pw_status pw_track_realise(pw_context *ctx, const pw_sim_config *cfg, unsigned c
 /* ---- the simulation's view ------------------------------------------------------------------ */
 
 /* Build one component's grid and spline (NULL pointers when the component is off). */
-static pw_status build(pw_context *ctx, const pw_sim_config *cfg, unsigned comp, size_t n,
+static pw_status build(pw_context *ctx, const pw_sim_track_config *cfg, unsigned comp, size_t n,
                        double *scr, double **y, double **m)
 {
     *y = pw_calloc(ctx, n, sizeof **y);
@@ -363,11 +346,11 @@ static pw_status build(pw_context *ctx, const pw_sim_config *cfg, unsigned comp,
     return PW_OK;
 }
 
-pw_status pw_track_create_(pw_context *ctx, const pw_sim_config *cfg, pw_track_ **out)
+pw_status pw_track_create_(pw_context *ctx, const pw_sim_track_config *cfg, pw_track_ **out)
 {
     *out = NULL;
     pw_status st = pw_track_check_(ctx, cfg);
-    if (st != PW_OK || !pw_track_active_(cfg) || !(cfg->track_components & PW_TRACK_ALL)) {
+    if (st != PW_OK || !pw_track_active_(cfg) || !(cfg->components & PW_TRACK_ALL)) {
         return st;
     }
     pw_track_ *t = pw_calloc(ctx, 1, sizeof *t);
@@ -376,13 +359,13 @@ pw_status pw_track_create_(pw_context *ctx, const pw_sim_config *cfg, pw_track_ 
     }
     size_t n = pw_track_grid_points(cfg);
     t->n = n;
-    t->length = cfg->track_length_m;
+    t->length = cfg->length_m;
     double *scr = pw_calloc(ctx, 2 * n, sizeof *scr);
     if (!scr) {
         pw_track_destroy_(ctx, t);
         return PW_ENOMEM;
     }
-    unsigned c = cfg->track_components;
+    unsigned c = cfg->components;
     if (st == PW_OK && (c & PW_TRACK_VERTICAL)) {
         st = build(ctx, cfg, PW_TRACK_VERTICAL, n, scr, &t->z, &t->zm);
     }

@@ -26,6 +26,17 @@
 #include <string.h>
 #include <time.h>
 
+/* pw_sim_create followed by pw_sim_set_sample_fn (the callback is installed on the object). */
+static pw_status sim_create_with(pw_context *ctx, const pw_model *m, const pw_sim_config *cfg,
+                                 pw_sim **out, pw_sim_sample_fn fn, void *user)
+{
+    pw_status st = pw_sim_create(ctx, m, cfg, out);
+    if (st == PW_OK) {
+        pw_sim_set_sample_fn(*out, fn, user);
+    }
+    return st;
+}
+
 static double clock_s(clockid_t id)
 {
     struct timespec ts;
@@ -46,36 +57,36 @@ typedef struct {
     size_t grid, out_grid;
     pw_sim_method method;
     double rtol;
-    int fast_math;         /* pw_sim_config.fast_math */
-    double atol_omega_ref; /* pw_sim_config.atol_omega_ref [rad/s] (0: scalar atol) */
-    double atol;           /* pw_sim_config.atol; 0: the default 1e-10 */
+    int fast_math;         /* pw_sim_config.solver.fast_math */
+    double atol_omega_ref; /* pw_sim_config.solver.atol_omega_ref [rad/s] (0: scalar atol) */
+    double atol;           /* pw_sim_config.solver.atol; 0: the default 1e-10 */
     int preset;            /* 1: pw_sim_config_preset_wear (then only the method and order) */
 } bench_case;
 
 /* Applies a case to a config (pw_sim_config_init'ed); BENCH_TRACK_AV (environment) sets
- * track_av [m rad] for every case, e.g. 1.08e-6 (German high), to bench a rough rail. */
+ * track.av [m rad] for every case, e.g. 1.08e-6 (German high), to bench a rough rail. */
 static void apply_case(pw_sim_config *cfg, const bench_case *bc, int order)
 {
-    cfg->speed_mps = 85.0 / 3.6;
+    cfg->speed.v_mps = 85.0 / 3.6;
     if (bc->preset) {
         pw_sim_config_preset_wear(cfg);
     } else {
-        cfg->contact = bc->contact;
-        cfg->output_contact = bc->output;
-        cfg->fastsim.nx = cfg->fastsim.ny = bc->grid;
-        cfg->output_fastsim.nx = cfg->output_fastsim.ny = bc->out_grid;
-        cfg->rtol = bc->rtol;
-        cfg->fast_math = bc->fast_math;
-        cfg->atol_omega_ref = bc->atol_omega_ref;
+        cfg->contact.model = bc->contact;
+        cfg->contact.output_model = bc->output;
+        cfg->contact.fastsim.nx = cfg->contact.fastsim.ny = bc->grid;
+        cfg->contact.output_fastsim.nx = cfg->contact.output_fastsim.ny = bc->out_grid;
+        cfg->solver.rtol = bc->rtol;
+        cfg->solver.fast_math = bc->fast_math;
+        cfg->solver.atol_omega_ref = bc->atol_omega_ref;
         if (bc->atol > 0) {
-            cfg->atol = bc->atol;
+            cfg->solver.atol = bc->atol;
         }
     }
-    cfg->method = bc->method;
-    cfg->erk_order = order;
+    cfg->solver.method = bc->method;
+    cfg->solver.erk_order = order;
     const char *tav = getenv("BENCH_TRACK_AV");
     if (tav) {
-        cfg->track_av = atof(tav);
+        cfg->track.av = atof(tav);
     }
 }
 
@@ -93,10 +104,8 @@ static int run_case(pw_context *ctx, pw_model *m, const bench_case *bc, double T
         pw_sim_config_init(&cfg);
         apply_case(&cfg, bc, order);
         double acc = 0;
-        cfg.on_sample = sink;
-        cfg.user = &acc;
         pw_sim *sim = NULL;
-        if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+        if (sim_create_with(ctx, m, &cfg, &sim, sink, &acc) != PW_OK) {
             fprintf(stderr, "create: %s\n", pw_context_message(ctx));
             return 1;
         }
@@ -165,11 +174,9 @@ static int record_case(pw_context *ctx, pw_model *m, const bench_case *bc, doubl
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
     apply_case(&cfg, bc, order);
-    cfg.on_sample = rec_sink;
-    cfg.user = r;
     r->n = 0;
     pw_sim *sim = NULL;
-    if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+    if (sim_create_with(ctx, m, &cfg, &sim, rec_sink, r) != PW_OK) {
         fprintf(stderr, "create: %s\n", pw_context_message(ctx));
         return 1;
     }

@@ -48,7 +48,7 @@ contains run.csv "wheelset_1_left_power_w" "power column"
 contains run.csv "motor_z_acc_m_s2" "sensor column"
 contains run.csv.yaml "speed_kmh: 61.3" "sidecar speed"
 contains run.csv.yaml "order: 8, depth_mm: 0.05" "sidecar polygon"
-contains run.csv.yaml "contact: polach" "sidecar contact"
+contains run.csv.yaml "contact.model: polach" "sidecar contact"
 contains run.csv.yaml "static_wheel_loads_n" "sidecar loads"
 # r at the contact after the ramp: worst deviation from depth cos(8 V t/R0 - phase).
 cr=$(col run.csv wheelset_1_left_radius_dev_m)

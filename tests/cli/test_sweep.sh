@@ -68,7 +68,7 @@ contains s.csv.yaml "^speeds_kmh: {lo: 38.5, hi: 45.1, step: 3.3, count: 3}" "si
 contains s.csv.yaml "order: 8, depth_mm: 0.04, phase_deg: 20, wheel: all" "sidecar polygon"
 contains s.csv.yaml "^settle_s: 0.2" "sidecar settle"
 contains s.csv.yaml "^measure_s: 0.3" "sidecar measurement"
-contains s.csv.yaml "^contact: linear" "sidecar contact"
+contains s.csv.yaml "^contact.model: linear" "sidecar contact"
 contains s.csv.yaml "band_hz: \[0.5, 30\]" "sidecar Sperling band"
 contains s.csv.yaml "motor_z: {direction: vertical, body: motor_1}" "sidecar sensors"
 contains s.csv.yaml "bounce 41.7 Hz" "sidecar resonance speed of the motor bounce"

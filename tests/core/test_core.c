@@ -1,5 +1,6 @@
 /*
- * test_core.c — context, status texts and exit codes, error locations, allocator hooks.
+ * test_core.c — context, status texts and exit codes, error locations, allocator hooks; the
+ * settings tables in suite_settings.c.
  */
 #include "pw_check.h"
 #include "pw_internal.h"
@@ -56,6 +57,8 @@ static pw_status raise_data_error(pw_context *ctx)
     return PW_FAIL_AT(ctx, PW_EDATA, "run7.csv", 1042, 17, "acc_bogie_z",
                       "non-numeric value '%s' in column %s", "1,2e-3", "acc_bogie_z");
 }
+
+int suite_settings(void);
 
 int main(void)
 {
@@ -165,5 +168,9 @@ int main(void)
 
     pw_context_destroy(ctx);
     pw_context_destroy(NULL);
-    return pw_check_summary("test_core");
+    int settings_failed = suite_settings();
+    if (settings_failed) {
+        fprintf(stderr, "suite_settings: %d failed\n", settings_failed);
+    }
+    return pw_check_summary("test_core") || settings_failed ? 1 : 0;
 }

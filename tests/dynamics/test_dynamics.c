@@ -19,6 +19,17 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* pw_sim_create followed by pw_sim_set_sample_fn (the callback is installed on the object). */
+static pw_status sim_create_with(pw_context *ctx, const pw_model *m, const pw_sim_config *cfg,
+                                 pw_sim **out, pw_sim_sample_fn fn, void *user)
+{
+    pw_status st = pw_sim_create(ctx, m, cfg, out);
+    if (st == PW_OK) {
+        pw_sim_set_sample_fn(*out, fn, user);
+    }
+    return st;
+}
+
 /* Static load [N] and linearised Hertz stiffness [N/m] of wheel w, from an assembly (the
  * model itself holds no assembly results). NaN if the assembly fails. */
 static double model_wheel_static(pw_context *ctx, const pw_model *m, size_t w, int stiffness)
@@ -272,15 +283,13 @@ static void test_static(pw_context *ctx)
         pw_sim_config cfg;
         pw_sim_config_init(&cfg);
         /* V = 0 (no creep); V > 0 without tangential forces; CVODE at rest. */
-        cfg.speed_mps = variant == 1 ? 21.37 : 0.0;
-        cfg.contact = variant == 1 ? PW_SIM_CONTACT_NONE : PW_SIM_CONTACT_FASTSIM;
-        cfg.method = variant == 2 ? PW_SIM_CVODE : PW_SIM_ARKODE;
+        cfg.speed.v_mps = variant == 1 ? 21.37 : 0.0;
+        cfg.contact.model = variant == 1 ? PW_SIM_CONTACT_NONE : PW_SIM_CONTACT_FASTSIM;
+        cfg.solver.method = variant == 2 ? PW_SIM_CVODE : PW_SIM_ARKODE;
         collector c;
         col_init(&c, 0, pw_model_dof_count(m), 0, 0);
-        cfg.on_sample = on_sample;
-        cfg.user = &c;
         pw_sim *sim = NULL;
-        if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+        if (sim_create_with(ctx, m, &cfg, &sim, on_sample, &c) != PW_OK) {
             report(ctx, "sim create");
             PW_CHECK(0, "create");
             col_free(&c);
@@ -348,18 +357,16 @@ static void test_energy(pw_context *ctx, double rtol, double atol)
     }
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.speed_mps = 19.83;
-    cfg.contact = PW_SIM_CONTACT_NONE;
-    cfg.contact_angle_rad = 0.0;
-    cfg.rtol = rtol;
-    cfg.atol = atol;
-    cfg.dt_out_s = 1e-3;
+    cfg.speed.v_mps = 19.83;
+    cfg.contact.model = PW_SIM_CONTACT_NONE;
+    cfg.contact.angle_rad = 0.0;
+    cfg.solver.rtol = rtol;
+    cfg.solver.atol = atol;
+    cfg.output.dt_s = 1e-3;
     collector c;
     col_init(&c, 1001, n, 0, 1);
-    cfg.on_sample = on_sample;
-    cfg.user = &c;
     pw_sim *sim = NULL;
-    if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+    if (sim_create_with(ctx, m, &cfg, &sim, on_sample, &c) != PW_OK) {
         report(ctx, "create");
         PW_CHECK(0, "create");
     } else {
@@ -401,8 +408,8 @@ static void test_energy(pw_context *ctx, double rtol, double atol)
         PW_CHECK(c.n == 1001, "samples %zu", c.n);
         PW_CHECK(E0 > 0, "E0 %g", E0);
         fprintf(stderr, "energy: E0 = %.6g J, max relative drift over 1 s = %.3g (rtol %g)\n", E0,
-                drift / E0, cfg.rtol);
-        PW_CHECK(drift / E0 < 10 * cfg.rtol, "energy drift %g", drift / E0);
+                drift / E0, cfg.solver.rtol);
+        PW_CHECK(drift / E0 < 10 * cfg.solver.rtol, "energy drift %g", drift / E0);
         free(qd0);
         pw_sim_destroy(sim);
     }
@@ -439,13 +446,11 @@ static void test_polygon_frequency(pw_context *ctx)
     }
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.speed_mps = 77.3 / 3.6;
+    cfg.speed.v_mps = 77.3 / 3.6;
     collector c;
     col_init(&c, 12001, pw_model_dof_count(m), 0, 0);
-    cfg.on_sample = on_sample;
-    cfg.user = &c;
     pw_sim *sim = NULL;
-    if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+    if (sim_create_with(ctx, m, &cfg, &sim, on_sample, &c) != PW_OK) {
         report(ctx, "create");
         PW_CHECK(0, "create");
         col_free(&c);
@@ -456,10 +461,10 @@ static void test_polygon_frequency(pw_context *ctx)
     PW_CHECK(set_all_profiles(ctx, sim, &poly, 1, 720), "profiles");
     PW_CHECK(pw_sim_advance(sim, 1.2) == PW_OK, "advance");
     double D = 2 * pw_sim_wheel_radius(sim, 0);
-    double f0 = 5 * cfg.speed_mps / (PI * D);
+    double f0 = 5 * cfg.speed.v_mps / (PI * D);
     /* The radius deviation at the contact is the profile at theta = V t / R0. */
-    PW_CHECK_TOL(c.rdev0[7777], 0.05e-3 * cos(5 * cfg.speed_mps * c.t[7777] / (D / 2) - 0.4), 1e-6,
-                 1e-12, "r at contact");
+    PW_CHECK_TOL(c.rdev0[7777], 0.05e-3 * cos(5 * cfg.speed.v_mps * c.t[7777] / (D / 2) - 0.4),
+                 1e-6, 1e-12, "r at contact");
     size_t skip = 2000, ns = c.n - skip;
     pw_psd_config pc;
     pw_psd_config_init(&pc);
@@ -467,9 +472,9 @@ static void test_polygon_frequency(pw_context *ctx)
     double *fr = calloc(4097, sizeof *fr), *pN = calloc(4097, sizeof *pN);
     double *pP = calloc(4097, sizeof *pP);
     size_t nb = 0;
-    PW_CHECK(pw_welch(ctx, &pc, 1.0 / cfg.dt_out_s, c.N0 + skip, ns, fr, pN, &nb) == PW_OK,
+    PW_CHECK(pw_welch(ctx, &pc, 1.0 / cfg.output.dt_s, c.N0 + skip, ns, fr, pN, &nb) == PW_OK,
              "welch N");
-    PW_CHECK(pw_welch(ctx, &pc, 1.0 / cfg.dt_out_s, c.P0 + skip, ns, fr, pP, &nb) == PW_OK,
+    PW_CHECK(pw_welch(ctx, &pc, 1.0 / cfg.output.dt_s, c.P0 + skip, ns, fr, pP, &nb) == PW_OK,
              "welch P");
     double df = fr[1] - fr[0];
     size_t iN = psd_argmax(fr, pN, nb, 2.0, 500.0);
@@ -589,17 +594,15 @@ static void test_linear_twin(pw_context *ctx)
     double complex Nlin = model_contact_stiffness(ctx, m, 0) * (amp - gx);
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.speed_mps = V;
-    cfg.contact = PW_SIM_CONTACT_NONE;
-    cfg.contact_angle_rad = 0.0;
-    cfg.profile_ramp_s = 0.0; /* starts on the steady state */
-    cfg.rtol = 1e-8;
+    cfg.speed.v_mps = V;
+    cfg.contact.model = PW_SIM_CONTACT_NONE;
+    cfg.contact.angle_rad = 0.0;
+    cfg.profile.ramp_s = 0.0; /* starts on the steady state */
+    cfg.solver.rtol = 1e-8;
     collector c;
     col_init(&c, 3001, n, 0, 0);
-    cfg.on_sample = on_sample;
-    cfg.user = &c;
     pw_sim *sim = NULL;
-    if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+    if (sim_create_with(ctx, m, &cfg, &sim, on_sample, &c) != PW_OK) {
         report(ctx, "create");
         PW_CHECK(0, "create");
     } else {
@@ -745,16 +748,14 @@ static void test_lumped_static(pw_context *ctx)
     for (int variant = 0; variant < 3; variant++) {
         pw_sim_config cfg;
         pw_sim_config_init(&cfg);
-        cfg.speed_mps = variant == 1 ? 21.37 : 0.0;
-        cfg.contact = variant == 1 ? PW_SIM_CONTACT_NONE : PW_SIM_CONTACT_FASTSIM;
-        cfg.method = variant == 2 ? PW_SIM_CVODE : PW_SIM_ARKODE;
-        cfg.atol_omega_ref = variant == 0 ? 2 * PI * 250 : 0.0; /* vector tolerances */
+        cfg.speed.v_mps = variant == 1 ? 21.37 : 0.0;
+        cfg.contact.model = variant == 1 ? PW_SIM_CONTACT_NONE : PW_SIM_CONTACT_FASTSIM;
+        cfg.solver.method = variant == 2 ? PW_SIM_CVODE : PW_SIM_ARKODE;
+        cfg.solver.atol_omega_ref = variant == 0 ? 2 * PI * 250 : 0.0; /* vector tolerances */
         tcollector c;
         tcol_init(&c, 0, pw_model_dof_count(m), 0);
-        cfg.on_sample = ton_sample;
-        cfg.user = &c;
         pw_sim *sim = NULL;
-        if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+        if (sim_create_with(ctx, m, &cfg, &sim, ton_sample, &c) != PW_OK) {
             report(ctx, "lumped sim create");
             PW_CHECK(0, "create");
             tcol_free(&c);
@@ -825,18 +826,16 @@ static void test_lumped_energy(pw_context *ctx, double rtol, double atol)
     }
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.speed_mps = 19.83;
-    cfg.contact = PW_SIM_CONTACT_NONE;
-    cfg.contact_angle_rad = 0.0;
-    cfg.rtol = rtol;
-    cfg.atol = atol;
-    cfg.dt_out_s = 1e-3;
+    cfg.speed.v_mps = 19.83;
+    cfg.contact.model = PW_SIM_CONTACT_NONE;
+    cfg.contact.angle_rad = 0.0;
+    cfg.solver.rtol = rtol;
+    cfg.solver.atol = atol;
+    cfg.output.dt_s = 1e-3;
     tcollector c;
     tcol_init(&c, 501, n, 16);
-    cfg.on_sample = ton_sample;
-    cfg.user = &c;
     pw_sim *sim = NULL;
-    if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+    if (sim_create_with(ctx, m, &cfg, &sim, ton_sample, &c) != PW_OK) {
         report(ctx, "create");
         PW_CHECK(0, "create");
     } else {
@@ -893,8 +892,8 @@ static void test_lumped_energy(pw_context *ctx, double rtol, double atol)
         fprintf(stderr,
                 "lumped energy: E0 = %.6g J (track %.3g J), max |z_r| %.3g m, max relative drift "
                 "over 0.5 s = %.3g (rtol %g)\n",
-                E0, Etrack0, max_tz, drift / E0, cfg.rtol);
-        PW_CHECK(drift / E0 < 10 * cfg.rtol, "lumped energy drift %g", drift / E0);
+                E0, Etrack0, max_tz, drift / E0, cfg.solver.rtol);
+        PW_CHECK(drift / E0 < 10 * cfg.solver.rtol, "lumped energy drift %g", drift / E0);
         free(qd0);
         pw_sim_destroy(sim);
     }
@@ -1040,25 +1039,23 @@ static void test_lumped_twin(pw_context *ctx)
         double complex dN = amp * lumped_frf(m, M, K, C, g, kc, &tm, w, X, Z, NULL);
         pw_sim_config cfg;
         pw_sim_config_init(&cfg);
-        cfg.speed_mps = V;
-        cfg.contact = PW_SIM_CONTACT_NONE;
-        cfg.contact_angle_rad = 0.0;
-        cfg.profile_ramp_s = 0.0;
-        cfg.rtol = 1e-8;
+        cfg.speed.v_mps = V;
+        cfg.contact.model = PW_SIM_CONTACT_NONE;
+        cfg.contact.angle_rad = 0.0;
+        cfg.profile.ramp_s = 0.0;
+        cfg.solver.rtol = 1e-8;
         /* The track states through every integrator path: per-state tolerances (104.7 Hz),
          * ERKStepGetDky with order 4 (300.9 Hz), own dense output (order 5) otherwise. */
         if (k == 1) {
-            cfg.atol_omega_ref = 2 * PI * 250;
+            cfg.solver.atol_omega_ref = 2 * PI * 250;
         }
         if (k == 3) {
-            cfg.erk_order = 4;
+            cfg.solver.erk_order = 4;
         }
         tcollector c;
         tcol_init(&c, 2001, n, 16);
-        cfg.on_sample = ton_sample;
-        cfg.user = &c;
         pw_sim *sim = NULL;
-        if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+        if (sim_create_with(ctx, m, &cfg, &sim, ton_sample, &c) != PW_OK) {
             report(ctx, "create");
             PW_CHECK(0, "create");
             tcol_free(&c);
@@ -1172,18 +1169,16 @@ static void test_kinematic_oscillation(pw_context *ctx)
     PW_CHECK(n == 2 && iy < n, "dofs");
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.speed_mps = V;
-    cfg.contact = PW_SIM_CONTACT_LINEAR;
-    cfg.output_contact = PW_SIM_CONTACT_SAME;
-    cfg.contact_angle_rad = 0.0;
-    cfg.profile_ramp_s = 0.0;
-    cfg.rtol = 1e-8;
-    cfg.dt_out_s = 2e-4;
+    cfg.speed.v_mps = V;
+    cfg.contact.model = PW_SIM_CONTACT_LINEAR;
+    cfg.contact.output_model = PW_SIM_CONTACT_SAME;
+    cfg.contact.angle_rad = 0.0;
+    cfg.profile.ramp_s = 0.0;
+    cfg.solver.rtol = 1e-8;
+    cfg.output.dt_s = 2e-4;
     ycollector c = {6001, 0, iy, calloc(6001, sizeof(double)), calloc(6001, sizeof(double))};
-    cfg.on_sample = yon_sample;
-    cfg.user = &c;
     pw_sim *sim = NULL;
-    if (iy >= n || pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+    if (iy >= n || sim_create_with(ctx, m, &cfg, &sim, yon_sample, &c) != PW_OK) {
         report(ctx, "klingel sim");
         PW_CHECK(0, "klingel sim");
     } else {
@@ -1261,15 +1256,13 @@ static void test_resonance_speed(pw_context *ctx)
         double V = Vres * (1.0 + 0.04 * k);
         pw_sim_config cfg;
         pw_sim_config_init(&cfg);
-        cfg.speed_mps = V;
-        cfg.contact = PW_SIM_CONTACT_LINEAR;
-        cfg.dt_out_s = 2e-4;
+        cfg.speed.v_mps = V;
+        cfg.contact.model = PW_SIM_CONTACT_LINEAR;
+        cfg.output.dt_s = 2e-4;
         collector c;
         col_init(&c, 4001, pw_model_dof_count(m), pw_model_sensor_count(m), 0);
-        cfg.on_sample = on_sample;
-        cfg.user = &c;
         pw_sim *sim = NULL;
-        if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+        if (sim_create_with(ctx, m, &cfg, &sim, on_sample, &c) != PW_OK) {
             report(ctx, "create");
             PW_CHECK(0, "create");
             col_free(&c);
@@ -1316,16 +1309,14 @@ static void test_cvode_vs_arkode(pw_context *ctx)
     for (int meth = 0; meth < 2; meth++) {
         pw_sim_config cfg;
         pw_sim_config_init(&cfg);
-        cfg.speed_mps = 42.3 / 3.6;
-        cfg.method = meth ? PW_SIM_CVODE : PW_SIM_ARKODE;
-        cfg.contact = PW_SIM_CONTACT_POLACH;
-        cfg.rtol = 1e-7;
+        cfg.speed.v_mps = 42.3 / 3.6;
+        cfg.solver.method = meth ? PW_SIM_CVODE : PW_SIM_ARKODE;
+        cfg.contact.model = PW_SIM_CONTACT_POLACH;
+        cfg.solver.rtol = 1e-7;
         collector c;
         col_init(&c, 1001, pw_model_dof_count(m), 0, 0);
-        cfg.on_sample = on_sample;
-        cfg.user = &c;
         pw_sim *sim = NULL;
-        if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+        if (sim_create_with(ctx, m, &cfg, &sim, on_sample, &c) != PW_OK) {
             report(ctx, "create");
             PW_CHECK(0, "create");
             col_free(&c);
@@ -1335,7 +1326,7 @@ static void test_cvode_vs_arkode(pw_context *ctx)
         set_all_profiles(ctx, sim, &poly, 1, 512);
         PW_CHECK(pw_sim_advance(sim, 0.05) == PW_OK, "advance 1");
         PW_CHECK(pw_sim_advance(sim, 0.1) == PW_OK, "advance 2 (%s)",
-                 pw_sim_method_name(cfg.method));
+                 pw_sim_method_name(cfg.solver.method));
         PW_CHECK(c.n == 1001, "samples %zu", c.n);
         Nend[meth] = c.N0[c.n - 1];
         for (size_t i = 0; i < c.n; i++) {
@@ -1344,7 +1335,7 @@ static void test_cvode_vs_arkode(pw_context *ctx)
         pw_sim_stats st;
         pw_sim_get_stats(sim, &st);
         fprintf(stderr, "%s: %ld steps, %ld rhs evals, %ld failed\n",
-                pw_sim_method_name(cfg.method), st.steps, st.rhs_evals, st.failed_steps);
+                pw_sim_method_name(cfg.solver.method), st.steps, st.rhs_evals, st.failed_steps);
         pw_sim_destroy(sim);
         col_free(&c);
     }
@@ -1363,14 +1354,15 @@ static void test_errors(pw_context *ctx)
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
     pw_sim *sim = NULL;
-    cfg.dt_out_s = 0;
+    cfg.output.dt_s = 0;
     PW_CHECK(pw_sim_create(ctx, m, &cfg, &sim) == PW_EINVAL && !sim, "dt_out 0");
-    PW_CHECK(strstr(pw_context_message(ctx), "dt_out_s") != NULL, "%s", pw_context_message(ctx));
+    PW_CHECK(strcmp(pw_context_message(ctx), "output.dt_s = 0 s: must be in [1e-07, 1] s") == 0,
+             "%s", pw_context_message(ctx));
     pw_sim_config_init(&cfg);
-    cfg.speed_mps = -1;
+    cfg.speed.v_mps = -1;
     PW_CHECK(pw_sim_create(ctx, m, &cfg, &sim) == PW_EINVAL, "negative speed");
     pw_sim_config_init(&cfg);
-    cfg.rtol = 0.5;
+    cfg.solver.rtol = 0.5;
     PW_CHECK(pw_sim_create(ctx, m, &cfg, &sim) == PW_EINVAL, "rtol");
     pw_sim_contact sc;
     PW_CHECK(pw_sim_contact_parse(ctx, "fastsm", &sc) == PW_EINVAL, "bad contact name");
@@ -1403,14 +1395,12 @@ static void test_loss_of_contact(pw_context *ctx)
     }
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.speed_mps = 85.0 / 3.6;
-    cfg.contact = PW_SIM_CONTACT_POLACH;
+    cfg.speed.v_mps = 85.0 / 3.6;
+    cfg.contact.model = PW_SIM_CONTACT_POLACH;
     collector c;
     col_init(&c, 1001, pw_model_dof_count(m), 0, 0);
-    cfg.on_sample = on_sample;
-    cfg.user = &c;
     pw_sim *sim = NULL;
-    if (pw_sim_create(ctx, m, &cfg, &sim) == PW_OK) {
+    if (sim_create_with(ctx, m, &cfg, &sim, on_sample, &c) == PW_OK) {
         pw_polygon poly = {4, 0.6e-3, 0};
         set_all_profiles(ctx, sim, &poly, 1, 720);
         PW_CHECK(pw_sim_advance(sim, 0.1) == PW_OK, "advance");
@@ -1510,19 +1500,17 @@ static void test_follow_is_not_slip(pw_context *ctx)
     for (int kase = 0; kase < 2; kase++) {
         pw_sim_config cfg;
         pw_sim_config_init(&cfg);
-        cfg.speed_mps = kase == 0 ? 20.0 : 85.0 / 3.6;
+        cfg.speed.v_mps = kase == 0 ? 20.0 : 85.0 / 3.6;
         if (kase == 0) {
-            cfg.track_av = 1.080e-6;
-            cfg.track_length_m = 200.0;
-            cfg.track_seed = 7;
-            cfg.track_components = PW_TRACK_VERTICAL; /* the rail level alone */
+            cfg.track.av = 1.080e-6;
+            cfg.track.length_m = 200.0;
+            cfg.track.seed = 7;
+            cfg.track.components = PW_TRACK_VERTICAL; /* the rail level alone */
         }
         collector c;
         col_init(&c, 6001, pw_model_dof_count(m), 0, 0);
-        cfg.on_sample = on_sample;
-        cfg.user = &c;
         pw_sim *sim = NULL;
-        if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+        if (sim_create_with(ctx, m, &cfg, &sim, on_sample, &c) != PW_OK) {
             report(ctx, "create");
             PW_CHECK(0, "create");
             col_free(&c);
@@ -1572,22 +1560,20 @@ static void test_track(pw_context *ctx)
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
     const double L = 50.0, V = 50.0, av = 1.080e-6;
-    cfg.speed_mps = V;
-    cfg.contact = PW_SIM_CONTACT_NONE;
-    cfg.output_contact = PW_SIM_CONTACT_SAME;
-    cfg.profile_ramp_s = 0.0;
-    cfg.track_av = av;
-    cfg.track_length_m = L;
-    cfg.track_lambda_min_m = 1.0;
-    cfg.track_lambda_max_m = 25.0;
-    cfg.track_seed = 20261213;
-    cfg.track_components = PW_TRACK_VERTICAL; /* the vertical spectrum's variance */
+    cfg.speed.v_mps = V;
+    cfg.contact.model = PW_SIM_CONTACT_NONE;
+    cfg.contact.output_model = PW_SIM_CONTACT_SAME;
+    cfg.profile.ramp_s = 0.0;
+    cfg.track.av = av;
+    cfg.track.length_m = L;
+    cfg.track.lambda_min_m = 1.0;
+    cfg.track.lambda_max_m = 25.0;
+    cfg.track.seed = 20261213;
+    cfg.track.components = PW_TRACK_VERTICAL; /* the vertical spectrum's variance */
     collector c;
     col_init(&c, 10001, pw_model_dof_count(m), 0, 0);
-    cfg.on_sample = on_sample;
-    cfg.user = &c;
     pw_sim *sim = NULL;
-    if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+    if (sim_create_with(ctx, m, &cfg, &sim, on_sample, &c) != PW_OK) {
         report(ctx, "create");
         PW_CHECK(0, "create");
     } else {
@@ -1617,7 +1603,7 @@ static void test_track(pw_context *ctx)
         PW_CHECK(c.max_acc > 0, "the track excites the vehicle");
         pw_sim_destroy(sim);
     }
-    cfg.track_lambda_max_m = 80.0; /* > length */
+    cfg.track.lambda_max_m = 80.0; /* > length */
     PW_CHECK(pw_sim_create(ctx, m, &cfg, &sim) == PW_EINVAL, "lambda_max > length");
     col_free(&c);
     pw_model_destroy(m);
@@ -1673,10 +1659,8 @@ static pw_status von_sample(void *user, const pw_sim_sample *s)
 static int vrun(pw_context *ctx, pw_model *m, pw_sim_config *cfg, double t_end, vcollector *c,
                 pw_sim_stats *stats)
 {
-    cfg->on_sample = von_sample;
-    cfg->user = c;
     pw_sim *sim = NULL;
-    if (pw_sim_create(ctx, m, cfg, &sim) != PW_OK) {
+    if (sim_create_with(ctx, m, cfg, &sim, von_sample, c) != PW_OK) {
         report(ctx, "create");
         return 0;
     }
@@ -1709,23 +1693,23 @@ static void test_speed_profile_constant(pw_context *ctx)
     vcol_init(&two, 3000, nd);
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.speed_mps = V;
-    cfg.dt_out_s = 1e-4;
-    cfg.track_av = 4.032e-7; /* the track position must follow too */
+    cfg.speed.v_mps = V;
+    cfg.output.dt_s = 1e-4;
+    cfg.track.av = 4.032e-7; /* the track position must follow too */
     PW_CHECK(vrun(ctx, m, &cfg, T, &ref, NULL), "constant run");
     double t1[1] = {0.0}, v1[1] = {V};
     pw_sim_config_init(&cfg);
-    cfg.speed_mps = 11.0; /* ignored with a profile */
-    cfg.dt_out_s = 1e-4;
-    cfg.track_av = 4.032e-7;
-    cfg.speed_profile_t = t1;
-    cfg.speed_profile_v = v1;
-    cfg.n_speed_profile = 1;
+    cfg.speed.v_mps = 11.0; /* ignored with a profile */
+    cfg.output.dt_s = 1e-4;
+    cfg.track.av = 4.032e-7;
+    cfg.speed.profile_t = t1;
+    cfg.speed.profile_v = v1;
+    cfg.speed.n_profile = 1;
     PW_CHECK(vrun(ctx, m, &cfg, T, &one, NULL), "one-point profile run");
     double t2[2] = {0.0, 7.5}, v2[2] = {V, V};
-    cfg.speed_profile_t = t2;
-    cfg.speed_profile_v = v2;
-    cfg.n_speed_profile = 2;
+    cfg.speed.profile_t = t2;
+    cfg.speed.profile_v = v2;
+    cfg.speed.n_profile = 2;
     PW_CHECK(vrun(ctx, m, &cfg, T, &two, NULL), "two-point profile run");
     PW_CHECK(ref.n == one.n && ref.n == two.n && ref.n == 2501, "sample counts %zu %zu %zu", ref.n,
              one.n, two.n);
@@ -1760,12 +1744,12 @@ static void test_speed_profile_ramp(pw_context *ctx)
     double tp[3] = {0.0, T, 10.0}, vp[3] = {V0, V1, V1};
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.dt_out_s = 2.5e-4;
-    cfg.contact = PW_SIM_CONTACT_NONE;
-    cfg.output_contact = PW_SIM_CONTACT_SAME;
-    cfg.speed_profile_t = tp;
-    cfg.speed_profile_v = vp;
-    cfg.n_speed_profile = 3;
+    cfg.output.dt_s = 2.5e-4;
+    cfg.contact.model = PW_SIM_CONTACT_NONE;
+    cfg.contact.output_model = PW_SIM_CONTACT_SAME;
+    cfg.speed.profile_t = tp;
+    cfg.speed.profile_v = vp;
+    cfg.speed.n_profile = 3;
     vcollector c;
     vcol_init(&c, 12001, nd);
     pw_sim *probe = NULL;
@@ -1796,7 +1780,8 @@ static void test_speed_profile_ramp(pw_context *ctx)
     double D = 2 * R0;
     for (int wi = 0; wi < 2; wi++) {
         double tc = tcs[wi], f_exp = 8 * (V0 + a * tc) / (PI * D);
-        size_t k0 = (size_t)((tc - 0.2) / cfg.dt_out_s), k1 = (size_t)((tc + 0.2) / cfg.dt_out_s);
+        size_t k0 = (size_t)((tc - 0.2) / cfg.output.dt_s),
+               k1 = (size_t)((tc + 0.2) / cfg.output.dt_s);
         double mean = 0;
         for (size_t k = k0; k < k1; k++) {
             mean += c.N0[k] / (double)(k1 - k0);
@@ -1850,10 +1835,10 @@ static void test_speed_profile_start(pw_context *ctx)
     double tp[3] = {0.0, 0.3, 1.5}, vp[3] = {0.0, 0.0, 1.3 * 1.2};
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.dt_out_s = 1e-3;
-    cfg.speed_profile_t = tp;
-    cfg.speed_profile_v = vp;
-    cfg.n_speed_profile = 3;
+    cfg.output.dt_s = 1e-3;
+    cfg.speed.profile_t = tp;
+    cfg.speed.profile_v = vp;
+    cfg.speed.n_profile = 3;
     vcollector c;
     vcol_init(&c, 2001, nd);
     pw_sim_stats st;
@@ -1873,9 +1858,9 @@ static void test_speed_profile_start(pw_context *ctx)
     pw_sim *sim = NULL;
     double bt[3] = {0.1, 0.2, 0.3}, bv[3] = {1, 2, 3};
     pw_sim_config_init(&cfg);
-    cfg.speed_profile_t = bt;
-    cfg.speed_profile_v = bv;
-    cfg.n_speed_profile = 3;
+    cfg.speed.profile_t = bt;
+    cfg.speed.profile_v = bv;
+    cfg.speed.n_profile = 3;
     PW_CHECK(pw_sim_create(ctx, m, &cfg, &sim) == PW_EINVAL && !sim, "profile must start at 0");
     bt[0] = 0.0;
     bt[2] = 0.2;
@@ -1886,10 +1871,10 @@ static void test_speed_profile_start(pw_context *ctx)
     PW_CHECK(pw_sim_create(ctx, m, &cfg, &sim) == PW_EINVAL, "negative speed in the profile");
     PW_CHECK(strstr(pw_context_message(ctx), "point 2") != NULL, "%s", pw_context_message(ctx));
     bv[1] = 2;
-    cfg.speed_profile_v = NULL;
+    cfg.speed.profile_v = NULL;
     PW_CHECK(pw_sim_create(ctx, m, &cfg, &sim) == PW_EINVAL, "NULL speeds");
     pw_sim_config_init(&cfg);
-    cfg.creep_speed_floor_mps = -0.1;
+    cfg.contact.creep_speed_floor_mps = -0.1;
     PW_CHECK(pw_sim_create(ctx, m, &cfg, &sim) == PW_EINVAL, "negative creep floor");
     pw_model_destroy(m);
 }
@@ -1932,10 +1917,8 @@ static pw_status dep_sample(void *user, const pw_sim_sample *s)
 static pw_status dep_run(pw_context *ctx, pw_model *m, pw_sim_config *cfg, int chunked,
                          double t_end, dep_collector *c, pw_sim_stats *stats)
 {
-    cfg->on_sample = dep_sample;
-    cfg->user = c;
     pw_sim *sim = NULL;
-    pw_status st = pw_sim_create(ctx, m, cfg, &sim);
+    pw_status st = sim_create_with(ctx, m, cfg, &sim, dep_sample, c);
     if (st != PW_OK) {
         return st;
     }
@@ -1977,19 +1960,19 @@ static void test_departure_whole_second(pw_context *ctx)
              "station table");
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.speed_profile_t = tp;
-    cfg.speed_profile_v = vp;
-    cfg.n_speed_profile = np;
-    cfg.dt_out_s = 2.5e-3;
-    cfg.profile_ramp_s = 2.0; /* ends at the departure too */
-    cfg.track_av = PW_TRACK_AV_LOW;
-    cfg.track_components = PW_TRACK_ALIGNMENT; /* the lateral component alone fails */
-    cfg.track_seed = 3;
-    cfg.track_length_m = 2000.0;
-    cfg.contact = PW_SIM_CONTACT_POLACH;
-    cfg.output_contact = PW_SIM_CONTACT_SAME; /* the recorded forces are the equations' */
-    const double t_end = 3.3;                 /* V = 1.17 m/s: past the 1 m/s floor */
-    const double floor_v = cfg.creep_speed_floor_mps;
+    cfg.speed.profile_t = tp;
+    cfg.speed.profile_v = vp;
+    cfg.speed.n_profile = np;
+    cfg.output.dt_s = 2.5e-3;
+    cfg.profile.ramp_s = 2.0; /* ends at the departure too */
+    cfg.track.av = PW_TRACK_AV_LOW;
+    cfg.track.components = PW_TRACK_ALIGNMENT; /* the lateral component alone fails */
+    cfg.track.seed = 3;
+    cfg.track.length_m = 2000.0;
+    cfg.contact.model = PW_SIM_CONTACT_POLACH;
+    cfg.contact.output_model = PW_SIM_CONTACT_SAME; /* the recorded forces are the equations' */
+    const double t_end = 3.3;                       /* V = 1.17 m/s: past the 1 m/s floor */
+    const double floor_v = cfg.contact.creep_speed_floor_mps;
     pw_sim_stats s1, s2;
     memset(&s1, 0, sizeof s1);
     memset(&s2, 0, sizeof s2);
@@ -2272,10 +2255,15 @@ static void test_synth(pw_context *ctx)
     frames_init(&a, nf, 3);
     frames_init(&b, nf, 3);
     frames_init(&c, nf, 3);
-    PW_CHECK(pw_synth_run(sy, 0, on_synth_frame, NULL, &a) == PW_OK && a.n == nf, "run 0: %zu",
-             a.n);
-    PW_CHECK(pw_synth_run(sy, 0, on_synth_frame, NULL, &b) == PW_OK && b.n == nf, "run 0 again");
-    PW_CHECK(pw_synth_run(sy, 1, on_synth_frame, NULL, &c) == PW_OK && c.n == nf, "run 1");
+    PW_CHECK((pw_synth_set_frame_fn(sy, on_synth_frame, &a), pw_synth_run(sy, 0)) == PW_OK &&
+                 a.n == nf,
+             "run 0: %zu", a.n);
+    PW_CHECK((pw_synth_set_frame_fn(sy, on_synth_frame, &b), pw_synth_run(sy, 0)) == PW_OK &&
+                 b.n == nf,
+             "run 0 again");
+    PW_CHECK((pw_synth_set_frame_fn(sy, on_synth_frame, &c), pw_synth_run(sy, 1)) == PW_OK &&
+                 c.n == nf,
+             "run 1");
     PW_CHECK(memcmp(a.x, b.x, nf * 3 * sizeof(double)) == 0, "same run, same numbers");
     PW_CHECK(memcmp(a.x, c.x, nf * 3 * sizeof(double)) != 0, "another seed, other numbers");
     double ms[3] = {0, 0, 0}, mean[3] = {0, 0, 0};
@@ -2299,7 +2287,9 @@ static void test_synth(pw_context *ctx)
     frames p;
     size_t np = (size_t)floor(3.2 * 487) + 1;
     frames_init(&p, np, 3);
-    PW_CHECK(pw_synth_run(sy, 2, on_synth_frame, NULL, &p) == PW_OK && p.n == np, "poly run");
+    PW_CHECK((pw_synth_set_frame_fn(sy, on_synth_frame, &p), pw_synth_run(sy, 2)) == PW_OK &&
+                 p.n == np,
+             "poly run");
     PW_CHECK_TOL(p.v[1461], (40.1 + (73.9 - 40.1) * (1461.0 / 487 - 1.0) / 2.2) / 3.6, 1e-12, 0,
                  "speed on the ramp");
     double D = 0.73, V = 40.1 / 3.6, f_exp = 4 * V / (PI * D);
@@ -2323,7 +2313,8 @@ static void test_synth(pw_context *ctx)
     frames_free(&b);
     frames_free(&c);
     frames_free(&p);
-    PW_CHECK(pw_synth_run(sy, 3, on_synth_frame, NULL, &a) == PW_EINVAL, "run out of range");
+    PW_CHECK((pw_synth_set_frame_fn(sy, on_synth_frame, &a), pw_synth_run(sy, 3)) == PW_EINVAL,
+             "run out of range");
     pw_synth_destroy(sy);
     pw_synth_destroy(NULL);
 }
@@ -2380,8 +2371,11 @@ static void test_synth_errors(pw_context *ctx)
     }
 }
 
+int suite_sim_settings(void);
+
 int main(void)
 {
+    int settings_failed = suite_sim_settings();
     pw_context *ctx = pw_context_create();
     test_profile(ctx);
     test_errors(ctx);
@@ -2409,5 +2403,5 @@ int main(void)
     test_synth_errors(ctx);
     pw_context_destroy(ctx);
     test_alloc_failure();
-    return pw_check_summary("test_dynamics");
+    return pw_check_summary("test_dynamics") || settings_failed ? 1 : 0;
 }

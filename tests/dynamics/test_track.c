@@ -26,6 +26,17 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* pw_sim_create followed by pw_sim_set_sample_fn (the callback is installed on the object). */
+static pw_status sim_create_with(pw_context *ctx, const pw_model *m, const pw_sim_config *cfg,
+                                 pw_sim **out, pw_sim_sample_fn fn, void *user)
+{
+    pw_status st = pw_sim_create(ctx, m, cfg, out);
+    if (st == PW_OK) {
+        pw_sim_set_sample_fn(*out, fn, user);
+    }
+    return st;
+}
+
 #define PI         3.14159265358979323846
 #define MODEL_PATH PW_SOURCE_DIR "/data-samples/models/metro-lim.yaml"
 
@@ -166,17 +177,17 @@ static void test_spectra(pw_context *ctx)
 static void check_component(pw_context *ctx, const pw_sim_config *cfg, unsigned comp,
                             const char *name, double *x, size_t n)
 {
-    PW_CHECK(pw_track_realise(ctx, cfg, comp, n, x) == PW_OK, "realise %s", name);
-    double L = cfg->track_length_m, dom = 2 * PI / L;
-    size_t k0 = (size_t)ceil(L / cfg->track_lambda_max_m - 1e-9);
-    size_t k1 = (size_t)floor(L / cfg->track_lambda_min_m + 1e-9);
-    double aa = isnan(cfg->track_aa) ? pw_track_german_aa(cfg->track_av) : cfg->track_aa;
+    PW_CHECK(pw_track_realise(ctx, &cfg->track, comp, n, x) == PW_OK, "realise %s", name);
+    double L = cfg->track.length_m, dom = 2 * PI / L;
+    size_t k0 = (size_t)ceil(L / cfg->track.lambda_max_m - 1e-9);
+    size_t k1 = (size_t)floor(L / cfg->track.lambda_min_m + 1e-9);
+    double aa = isnan(cfg->track.aa) ? pw_track_german_aa(cfg->track.av) : cfg->track.aa;
     double ref = 0;
     for (size_t k = k0; k <= k1; k++) {
         double om = dom * (double)k;
-        ref += (comp == PW_TRACK_VERTICAL    ? s_vert(cfg->track_av, om)
+        ref += (comp == PW_TRACK_VERTICAL    ? s_vert(cfg->track.av, om)
                 : comp == PW_TRACK_ALIGNMENT ? s_vert(aa, om)
-                                             : s_cross(cfg->track_av, om)) *
+                                             : s_cross(cfg->track.av, om)) *
                dom;
     }
     double mean = 0, var = 0;
@@ -203,9 +214,9 @@ static void check_component(pw_context *ctx, const pw_sim_config *cfg, unsigned 
             im -= x[j] * sin(th);
         }
         double om = dom * (double)k;
-        double S = comp == PW_TRACK_VERTICAL    ? s_vert(cfg->track_av, om)
+        double S = comp == PW_TRACK_VERTICAL    ? s_vert(cfg->track.av, om)
                    : comp == PW_TRACK_ALIGNMENT ? s_vert(aa, om)
-                                                : s_cross(cfg->track_av, om);
+                                                : s_cross(cfg->track.av, om);
         PW_CHECK_TOL(2.0 / (double)n * hypot(re, im), sqrt(2 * S * dom), 1e-9, 0,
                      "%s: amplitude of harmonic %zu", name, k);
     }
@@ -243,13 +254,13 @@ static void test_realisations(pw_context *ctx)
 {
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.track_av = 1.080e-6;
-    cfg.track_aa = NAN;
-    cfg.track_length_m = 400.0;
-    cfg.track_lambda_min_m = 1.3;
-    cfg.track_lambda_max_m = 60.0;
-    cfg.track_seed = 20261213;
-    size_t n = pw_track_grid_points(&cfg);
+    cfg.track.av = 1.080e-6;
+    cfg.track.aa = NAN;
+    cfg.track.length_m = 400.0;
+    cfg.track.lambda_min_m = 1.3;
+    cfg.track.lambda_max_m = 60.0;
+    cfg.track.seed = 20261213;
+    size_t n = pw_track_grid_points(&cfg.track);
     PW_CHECK(n == (size_t)ceil(8 * 400.0 / 1.3), "grid points %zu", n);
     double *v = calloc(n, sizeof *v), *a = calloc(n, sizeof *a), *c = calloc(n, sizeof *c);
     double *r = calloc(n, sizeof *r);
@@ -258,17 +269,17 @@ static void test_realisations(pw_context *ctx)
     check_component(ctx, &cfg, PW_TRACK_CROSS_LEVEL, "cross-level", c, n);
 
     /* Bit identity of the vertical component with the first version's direct sum. */
-    ref_vertical(cfg.track_av, cfg.track_length_m, cfg.track_lambda_min_m, cfg.track_lambda_max_m,
-                 cfg.track_seed, n, r);
+    ref_vertical(cfg.track.av, cfg.track.length_m, cfg.track.lambda_min_m, cfg.track.lambda_max_m,
+                 cfg.track.seed, n, r);
     PW_CHECK(memcmp(v, r, n * sizeof *v) == 0, "vertical realisation bit-identical");
 
     /* Independence: rho within 4 sigma of 0, with sigma from the amplitudes (computed from the
      * formulas). Equal phase streams would give rho = 1 for vertical vs alignment (the same
      * spectral shape), so the check can fail. */
-    double dom = 2 * PI / cfg.track_length_m;
-    size_t k0 = (size_t)ceil(cfg.track_length_m / cfg.track_lambda_max_m - 1e-9);
-    size_t k1 = (size_t)floor(cfg.track_length_m / cfg.track_lambda_min_m + 1e-9);
-    double aa = pw_track_german_aa(cfg.track_av);
+    double dom = 2 * PI / cfg.track.length_m;
+    size_t k0 = (size_t)ceil(cfg.track.length_m / cfg.track.lambda_max_m - 1e-9);
+    size_t k1 = (size_t)floor(cfg.track.length_m / cfg.track.lambda_min_m + 1e-9);
+    double aa = pw_track_german_aa(cfg.track.av);
     double sig[3];
     const double *xs[3] = {v, a, c};
     const char *names[3] = {"vertical/alignment", "vertical/cross-level", "alignment/cross-level"};
@@ -276,8 +287,8 @@ static void test_realisations(pw_context *ctx)
         double num = 0, d1 = 0, d2 = 0;
         for (size_t k = k0; k <= k1; k++) {
             double om = dom * (double)k;
-            double A2[3] = {2 * s_vert(cfg.track_av, om) * dom, 2 * s_vert(aa, om) * dom,
-                            2 * s_cross(cfg.track_av, om) * dom};
+            double A2[3] = {2 * s_vert(cfg.track.av, om) * dom, 2 * s_vert(aa, om) * dom,
+                            2 * s_cross(cfg.track.av, om) * dom};
             int i = p == 2 ? 1 : 0, j = p == 0 ? 1 : 2;
             num += A2[i] * A2[j] / 8;
             d1 += A2[i] / 2;
@@ -295,9 +306,10 @@ static void test_realisations(pw_context *ctx)
     double m1 = 0, m2 = 0;
     const int seeds = 40;
     for (int s = 0; s < seeds; s++) {
-        cfg.track_seed = 7919u * (unsigned)s + 11u;
-        PW_CHECK(pw_track_realise(ctx, &cfg, PW_TRACK_VERTICAL, n, v) == PW_OK, "seed %d", s);
-        PW_CHECK(pw_track_realise(ctx, &cfg, PW_TRACK_ALIGNMENT, n, a) == PW_OK, "seed %d", s);
+        cfg.track.seed = 7919u * (unsigned)s + 11u;
+        PW_CHECK(pw_track_realise(ctx, &cfg.track, PW_TRACK_VERTICAL, n, v) == PW_OK, "seed %d", s);
+        PW_CHECK(pw_track_realise(ctx, &cfg.track, PW_TRACK_ALIGNMENT, n, a) == PW_OK, "seed %d",
+                 s);
         double rho = corr(v, a, n);
         m1 += rho / seeds;
         m2 += rho * rho / seeds;
@@ -308,16 +320,16 @@ static void test_realisations(pw_context *ctx)
     PW_CHECK(sqrt(m2) > 0.5 * sig[0] && sqrt(m2) < 1.6 * sig[0], "rms rho %g vs sigma %g", sqrt(m2),
              sig[0]);
     /* A different seed, a different track; the same seed, the same track. */
-    cfg.track_seed = 5;
-    PW_CHECK(pw_track_realise(ctx, &cfg, PW_TRACK_ALIGNMENT, n, a) == PW_OK, "seed 5");
-    PW_CHECK(pw_track_realise(ctx, &cfg, PW_TRACK_ALIGNMENT, n, r) == PW_OK, "seed 5 again");
+    cfg.track.seed = 5;
+    PW_CHECK(pw_track_realise(ctx, &cfg.track, PW_TRACK_ALIGNMENT, n, a) == PW_OK, "seed 5");
+    PW_CHECK(pw_track_realise(ctx, &cfg.track, PW_TRACK_ALIGNMENT, n, r) == PW_OK, "seed 5 again");
     PW_CHECK(memcmp(a, r, n * sizeof *a) == 0, "same seed, same alignment");
-    cfg.track_seed = 6;
-    PW_CHECK(pw_track_realise(ctx, &cfg, PW_TRACK_ALIGNMENT, n, r) == PW_OK, "seed 6");
+    cfg.track.seed = 6;
+    PW_CHECK(pw_track_realise(ctx, &cfg.track, PW_TRACK_ALIGNMENT, n, r) == PW_OK, "seed 6");
     PW_CHECK(fabs(corr(a, r, n)) < 4 * sig[0], "seed 6 is another alignment");
     /* An explicit A_a scales the alignment only. */
-    cfg.track_aa = 2.0 * aa;
-    PW_CHECK(pw_track_realise(ctx, &cfg, PW_TRACK_ALIGNMENT, n, a) == PW_OK, "explicit A_a");
+    cfg.track.aa = 2.0 * aa;
+    PW_CHECK(pw_track_realise(ctx, &cfg.track, PW_TRACK_ALIGNMENT, n, a) == PW_OK, "explicit A_a");
     double emax = 0, rmax = 0;
     for (size_t j = 0; j < n; j++) {
         emax = fmax(emax, fabs(a[j] - sqrt(2.0) * r[j]));
@@ -328,43 +340,45 @@ static void test_realisations(pw_context *ctx)
     /* The single-harmonic validation input. */
     pw_sim_config h;
     pw_sim_config_init(&h);
-    h.track_length_m = 400.0;
-    h.track_harmonic_wavelength_m = 80.0;
-    h.track_harmonic_y_m = 3.217e-3;
-    h.track_harmonic_cl_rad = -1.41e-3;
-    size_t nh = pw_track_grid_points(&h);
+    h.track.length_m = 400.0;
+    h.track.harmonic_wavelength_m = 80.0;
+    h.track.harmonic_y_m = 3.217e-3;
+    h.track.harmonic_cl_rad = -1.41e-3;
+    size_t nh = pw_track_grid_points(&h.track);
     free(a);
     a = calloc(nh > n ? nh : n, sizeof *a);
-    PW_CHECK(pw_track_realise(ctx, &h, PW_TRACK_ALIGNMENT, nh, a) == PW_OK, "harmonic");
+    PW_CHECK(pw_track_realise(ctx, &h.track, PW_TRACK_ALIGNMENT, nh, a) == PW_OK, "harmonic");
     emax = 0;
     for (size_t j = 0; j < nh; j++) {
         double s = 400.0 * (double)j / (double)nh;
         emax = fmax(emax, fabs(a[j] - 3.217e-3 * cos(2 * PI * s / 80.0)));
     }
     PW_CHECK(emax < 1e-15, "harmonic alignment = y cos(2 pi s / wl): %g", emax);
-    PW_CHECK(pw_track_realise(ctx, &h, PW_TRACK_CROSS_LEVEL, nh, a) == PW_OK && a[0] == -1.41e-3,
+    PW_CHECK(pw_track_realise(ctx, &h.track, PW_TRACK_CROSS_LEVEL, nh, a) == PW_OK &&
+                 a[0] == -1.41e-3,
              "harmonic cross-level");
-    PW_CHECK(pw_track_realise(ctx, &h, PW_TRACK_VERTICAL, nh, a) == PW_OK && a[0] == 0.0,
+    PW_CHECK(pw_track_realise(ctx, &h.track, PW_TRACK_VERTICAL, nh, a) == PW_OK && a[0] == 0.0,
              "harmonic vertical of amplitude 0");
 
     /* Errors. */
-    h.track_harmonic_wavelength_m = 70.0; /* does not divide 400 m */
-    PW_CHECK(pw_track_realise(ctx, &h, PW_TRACK_ALIGNMENT, nh, a) == PW_EINVAL, "wl divides L");
-    h.track_harmonic_wavelength_m = 80.0;
-    h.track_harmonic_y_m = 0.06;
-    PW_CHECK(pw_track_realise(ctx, &h, PW_TRACK_ALIGNMENT, nh, a) == PW_EINVAL, "amplitude");
-    cfg.track_aa = NAN;
-    PW_CHECK(pw_track_realise(ctx, &cfg, 3u, n, a) == PW_EINVAL, "two components at once");
-    PW_CHECK(pw_track_realise(ctx, &cfg, PW_TRACK_ALIGNMENT, 600, a) == PW_EINVAL,
+    h.track.harmonic_wavelength_m = 70.0; /* does not divide 400 m */
+    PW_CHECK(pw_track_realise(ctx, &h.track, PW_TRACK_ALIGNMENT, nh, a) == PW_EINVAL,
+             "wl divides L");
+    h.track.harmonic_wavelength_m = 80.0;
+    h.track.harmonic_y_m = 0.06;
+    PW_CHECK(pw_track_realise(ctx, &h.track, PW_TRACK_ALIGNMENT, nh, a) == PW_EINVAL, "amplitude");
+    cfg.track.aa = NAN;
+    PW_CHECK(pw_track_realise(ctx, &cfg.track, 3u, n, a) == PW_EINVAL, "two components at once");
+    PW_CHECK(pw_track_realise(ctx, &cfg.track, PW_TRACK_ALIGNMENT, 600, a) == PW_EINVAL,
              "grid too coarse for the band");
-    cfg.track_aa = 2e-3;
-    PW_CHECK(pw_track_realise(ctx, &cfg, PW_TRACK_ALIGNMENT, n, a) == PW_EINVAL, "A_a range");
-    cfg.track_aa = NAN;
-    cfg.track_components = 8u;
-    PW_CHECK(pw_track_realise(ctx, &cfg, PW_TRACK_ALIGNMENT, n, a) == PW_EINVAL, "bits");
+    cfg.track.aa = 2e-3;
+    PW_CHECK(pw_track_realise(ctx, &cfg.track, PW_TRACK_ALIGNMENT, n, a) == PW_EINVAL, "A_a range");
+    cfg.track.aa = NAN;
+    cfg.track.components = 8u;
+    PW_CHECK(pw_track_realise(ctx, &cfg.track, PW_TRACK_ALIGNMENT, n, a) == PW_EINVAL, "bits");
     pw_sim_config none;
     pw_sim_config_init(&none);
-    PW_CHECK(pw_track_realise(ctx, &none, PW_TRACK_VERTICAL, 64, a) == PW_EINVAL, "no track");
+    PW_CHECK(pw_track_realise(ctx, &none.track, PW_TRACK_VERTICAL, 64, a) == PW_EINVAL, "no track");
     free(v);
     free(a);
     free(c);
@@ -393,9 +407,9 @@ static void test_names(pw_context *ctx)
     PW_CHECK(pw_track_components_parse(ctx, "vertical,", &c) == PW_EINVAL, "empty word");
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    PW_CHECK(cfg.track_components == PW_TRACK_ALL, "default: all three components");
-    PW_CHECK(isnan(cfg.track_aa), "default A_a: from A_v");
-    PW_CHECK(cfg.track_harmonic_wavelength_m == 0, "default: spectra");
+    PW_CHECK(cfg.track.components == PW_TRACK_ALL, "default: all three components");
+    PW_CHECK(isnan(cfg.track.aa), "default A_a: from A_v");
+    PW_CHECK(cfg.track.harmonic_wavelength_m == 0, "default: spectra");
 }
 
 /* ---- in the simulation ---------------------------------------------------------------------- */
@@ -455,10 +469,8 @@ static pw_status on_rec(void *user, const pw_sim_sample *s)
 
 static int run(pw_context *ctx, pw_model *m, pw_sim_config *cfg, double T, rec *r)
 {
-    cfg->on_sample = on_rec;
-    cfg->user = r;
     pw_sim *sim = NULL;
-    if (pw_sim_create(ctx, m, cfg, &sim) != PW_OK) {
+    if (sim_create_with(ctx, m, cfg, &sim, on_rec, r) != PW_OK) {
         report(ctx, "create");
         return 0;
     }
@@ -507,28 +519,28 @@ static void test_sim_rails(pw_context *ctx)
     const size_t ns = 10000;
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.speed_mps = V;
-    cfg.contact = PW_SIM_CONTACT_NONE;
-    cfg.output_contact = PW_SIM_CONTACT_SAME;
-    cfg.profile_ramp_s = 0.0;
-    cfg.track_av = av;
-    cfg.track_length_m = L;
-    cfg.track_lambda_min_m = 1.0;
-    cfg.track_lambda_max_m = 25.0;
-    cfg.track_seed = 20261213;
+    cfg.speed.v_mps = V;
+    cfg.contact.model = PW_SIM_CONTACT_NONE;
+    cfg.contact.output_model = PW_SIM_CONTACT_SAME;
+    cfg.profile.ramp_s = 0.0;
+    cfg.track.av = av;
+    cfg.track.length_m = L;
+    cfg.track.lambda_min_m = 1.0;
+    cfg.track.lambda_max_m = 25.0;
+    cfg.track.seed = 20261213;
     size_t nd = pw_model_dof_count(m);
     rec all, vert, cross, lat;
     rec_init(&all, ns + 1, nd);
     rec_init(&vert, ns + 1, nd);
     rec_init(&cross, ns + 1, nd);
     rec_init(&lat, ns + 1, nd);
-    PW_CHECK(cfg.track_components == PW_TRACK_ALL, "default: all three");
+    PW_CHECK(cfg.track.components == PW_TRACK_ALL, "default: all three");
     int ok = run(ctx, m, &cfg, L / V, &all);
-    cfg.track_components = PW_TRACK_VERTICAL;
+    cfg.track.components = PW_TRACK_VERTICAL;
     ok = ok && run(ctx, m, &cfg, L / V, &vert);
-    cfg.track_components = PW_TRACK_CROSS_LEVEL;
+    cfg.track.components = PW_TRACK_CROSS_LEVEL;
     ok = ok && run(ctx, m, &cfg, L / V, &cross);
-    cfg.track_components = PW_TRACK_ALIGNMENT;
+    cfg.track.components = PW_TRACK_ALIGNMENT;
     ok = ok && run(ctx, m, &cfg, L / V, &lat);
     PW_CHECK(ok && all.n == ns + 1 && vert.n == ns + 1, "runs");
     if (ok) {
@@ -598,16 +610,16 @@ static void test_sim_follow(pw_context *ctx)
     }
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.speed_mps = V;
-    cfg.dt_out_s = 2e-3;
-    cfg.output_contact = PW_SIM_CONTACT_SAME;
-    cfg.profile_ramp_s = 1.0; /* the rail is faded in: no lateral step at t = 0 */
-    cfg.track_length_m = 1000.0;
-    cfg.track_harmonic_wavelength_m = wl;
-    cfg.track_harmonic_y_m = A;
-    cfg.track_harmonic_z_m = 1.3e-3;
-    cfg.track_components = PW_TRACK_ALIGNMENT;
-    size_t ns = (size_t)(T / cfg.dt_out_s) + 2;
+    cfg.speed.v_mps = V;
+    cfg.output.dt_s = 2e-3;
+    cfg.contact.output_model = PW_SIM_CONTACT_SAME;
+    cfg.profile.ramp_s = 1.0; /* the rail is faded in: no lateral step at t = 0 */
+    cfg.track.length_m = 1000.0;
+    cfg.track.harmonic_wavelength_m = wl;
+    cfg.track.harmonic_y_m = A;
+    cfg.track.harmonic_z_m = 1.3e-3;
+    cfg.track.components = PW_TRACK_ALIGNMENT;
+    size_t ns = (size_t)(T / cfg.output.dt_s) + 2;
     rec r;
     rec_init(&r, ns, nd);
     PW_CHECK(run(ctx, m, &cfg, T, &r), "alignment run");
@@ -637,7 +649,7 @@ static void test_sim_follow(pw_context *ctx)
     rec_free(&r);
 
     /* Alignment off: the same harmonic on the vertical level only. */
-    cfg.track_components = PW_TRACK_VERTICAL;
+    cfg.track.components = PW_TRACK_VERTICAL;
     rec_init(&r, ns, nd);
     PW_CHECK(run(ctx, m, &cfg, 2.0, &r), "vertical run");
     double lat = 0, vert = 0;

@@ -33,6 +33,17 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* pw_sim_create followed by pw_sim_set_sample_fn (the callback is installed on the object). */
+static pw_status sim_create_with(pw_context *ctx, const pw_model *m, const pw_sim_config *cfg,
+                                 pw_sim **out, pw_sim_sample_fn fn, void *user)
+{
+    pw_status st = pw_sim_create(ctx, m, cfg, out);
+    if (st == PW_OK) {
+        pw_sim_set_sample_fn(*out, fn, user);
+    }
+    return st;
+}
+
 #define MODEL_PATH  PW_SOURCE_DIR "/data-samples/models/metro-lim.yaml"
 #define MAX_SAMPLES 2048
 #define MAX_DOF     256
@@ -67,13 +78,11 @@ static pw_sim *make_sim(pw_context *ctx, const pw_model *m, double rtol, double 
 {
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    cfg.rtol = rtol;
-    cfg.dt_out_s = dt;
-    cfg.profile_ramp_s = 0.0123;
-    cfg.on_sample = rec_sample;
-    cfg.user = r;
+    cfg.solver.rtol = rtol;
+    cfg.output.dt_s = dt;
+    cfg.profile.ramp_s = 0.0123;
     pw_sim *sim = NULL;
-    PW_CHECK(pw_sim_create(ctx, (pw_model *)m, &cfg, &sim) == PW_OK, "create");
+    PW_CHECK(sim_create_with(ctx, (pw_model *)m, &cfg, &sim, rec_sample, r) == PW_OK, "create");
     if (!sim) {
         return NULL;
     }
@@ -210,13 +219,12 @@ static void test_fast_math(pw_context *ctx, const pw_model *m)
     run(ctx, m, 1e-6, 1e-4, T, a);
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    PW_CHECK(cfg.fast_math == 0, "default fast_math 0");
-    cfg.fast_math = 1;
-    cfg.profile_ramp_s = 0.0123;
-    cfg.on_sample = rec_sample;
-    cfg.user = f;
+    PW_CHECK(cfg.solver.fast_math == 0, "default fast_math 0");
+    cfg.solver.fast_math = 1;
+    cfg.profile.ramp_s = 0.0123;
     pw_sim *sim = NULL;
-    PW_CHECK(pw_sim_create(ctx, (pw_model *)m, &cfg, &sim) == PW_OK, "create fast_math");
+    PW_CHECK(sim_create_with(ctx, (pw_model *)m, &cfg, &sim, rec_sample, f) == PW_OK,
+             "create fast_math");
     static double prof[1024];
     pw_polygon p[2] = {{8, 0.1e-3, 0.37}, {3, 0.021e-3, 1.9}};
     PW_CHECK(pw_polygon_profile(ctx, p, 2, 1024, prof) == PW_OK, "profile");
@@ -238,7 +246,7 @@ static void test_fast_math(pw_context *ctx, const pw_model *m)
     fprintf(stderr, "  fast_math vs default: max |dN| = %.2g of the range\n", rel);
     PW_CHECK(rel < 2e-4, "fast_math within the integration error: %.3g", rel);
     PW_CHECK(rel > 0.0, "fast_math changes the rounding (else the option does nothing)");
-    cfg.fast_math = 3;
+    cfg.solver.fast_math = 3;
     sim = NULL;
     PW_CHECK(pw_sim_create(ctx, (pw_model *)m, &cfg, &sim) == PW_EINVAL, "fast_math 3 refused");
     pw_sim_destroy(sim);
@@ -251,12 +259,10 @@ static void run_cfg(pw_context *ctx, const pw_model *m, const pw_sim_config *bas
                     record *r, pw_sim_stats *st)
 {
     pw_sim_config cfg = *base;
-    cfg.profile_ramp_s = 0.0123;
-    cfg.on_sample = rec_sample;
-    cfg.user = r;
+    cfg.profile.ramp_s = 0.0123;
     r->n = 0;
     pw_sim *sim = NULL;
-    PW_CHECK(pw_sim_create(ctx, (pw_model *)m, &cfg, &sim) == PW_OK, "create: %s",
+    PW_CHECK(sim_create_with(ctx, (pw_model *)m, &cfg, &sim, rec_sample, r) == PW_OK, "create: %s",
              pw_context_message(ctx));
     static double prof[1024];
     pw_polygon p[2] = {{8, 0.1e-3, 0.37}, {3, 0.021e-3, 1.9}};
@@ -292,10 +298,10 @@ static void test_atol_vector(pw_context *ctx, const pw_model *m)
     const double T = 0.0613;
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
-    PW_CHECK(cfg.atol_omega_ref == 0.0, "default: one scalar atol");
+    PW_CHECK(cfg.solver.atol_omega_ref == 0.0, "default: one scalar atol");
     pw_sim_stats sa, s1, sv, sr;
     run_cfg(ctx, m, &cfg, T, a, &sa);
-    cfg.atol_omega_ref = 1.0;
+    cfg.solver.atol_omega_ref = 1.0;
     run_cfg(ctx, m, &cfg, T, v1, &s1);
     size_t differ = a->n == v1->n ? 0 : 1;
     for (size_t i = 0; i < a->n && i < v1->n; i++) {
@@ -304,10 +310,10 @@ static void test_atol_vector(pw_context *ctx, const pw_model *m)
     PW_CHECK(differ == 0 && sa.steps == s1.steps,
              "omega_ref 1 rad/s = the scalar atol: %zu samples differ, steps %ld/%ld", differ,
              sa.steps, s1.steps);
-    cfg.atol_omega_ref = 2.0 * 3.14159265358979323846 * 250.0;
+    cfg.solver.atol_omega_ref = 2.0 * 3.14159265358979323846 * 250.0;
     run_cfg(ctx, m, &cfg, T, v, &sv);
     pw_sim_config_init(&cfg);
-    cfg.rtol = 1e-10;
+    cfg.solver.rtol = 1e-10;
     run_cfg(ctx, m, &cfg, T, ref, &sr);
     const double e_a = n_error(a, ref), e_v = n_error(v, ref);
     fprintf(stderr,
@@ -322,7 +328,7 @@ static void test_atol_vector(pw_context *ctx, const pw_model *m)
     const double bad[] = {-1.0, NAN, 1e8};
     for (size_t k = 0; k < 3; k++) {
         pw_sim_config_init(&cfg);
-        cfg.atol_omega_ref = bad[k];
+        cfg.solver.atol_omega_ref = bad[k];
         pw_sim *sim = NULL;
         PW_CHECK(pw_sim_create(ctx, (pw_model *)m, &cfg, &sim) == PW_EINVAL && !sim,
                  "atol_omega_ref %g refused", bad[k]);
@@ -340,23 +346,25 @@ static void test_preset_wear(pw_context *ctx, const pw_model *m)
 {
     pw_sim_config d, p;
     pw_sim_config_init(&d);
-    d.speed_mps = 71.3 / 3.6;
-    d.dt_out_s = 2.5e-4;
+    d.speed.v_mps = 71.3 / 3.6;
+    d.output.dt_s = 2.5e-4;
     p = d;
     pw_sim_config_preset_wear(&p);
-    PW_CHECK(p.rtol == 1e-5 && p.atol == 1e-9 &&
-                 fabs(p.atol_omega_ref - 1570.796326794897) < 1e-9 && p.fast_math == 1,
-             "preset tolerances: rtol %g atol %g omega %.17g fast_math %d", p.rtol, p.atol,
-             p.atol_omega_ref, p.fast_math);
-    PW_CHECK(p.contact == PW_SIM_CONTACT_POLACH && p.output_contact == PW_SIM_CONTACT_FASTSIM &&
-                 p.output_fastsim.nx == 20 && p.output_fastsim.ny == 20,
+    PW_CHECK(p.solver.rtol == 1e-5 && p.solver.atol == 1e-9 &&
+                 fabs(p.solver.atol_omega_ref - 1570.796326794897) < 1e-9 &&
+                 p.solver.fast_math == 1,
+             "preset tolerances: rtol %g atol %g omega %.17g fast_math %d", p.solver.rtol,
+             p.solver.atol, p.solver.atol_omega_ref, p.solver.fast_math);
+    PW_CHECK(p.contact.model == PW_SIM_CONTACT_POLACH &&
+                 p.contact.output_model == PW_SIM_CONTACT_FASTSIM &&
+                 p.contact.output_fastsim.nx == 20 && p.contact.output_fastsim.ny == 20,
              "preset coupling");
     /* Nothing else: with the preset's fields put back, the configs are the same bytes. */
     pw_sim_config q = p;
-    q.rtol = d.rtol;
-    q.atol = d.atol;
-    q.atol_omega_ref = d.atol_omega_ref;
-    q.fast_math = d.fast_math;
+    q.solver.rtol = d.solver.rtol;
+    q.solver.atol = d.solver.atol;
+    q.solver.atol_omega_ref = d.solver.atol_omega_ref;
+    q.solver.fast_math = d.solver.fast_math;
     PW_CHECK(memcmp(&q, &d, sizeof q) == 0, "the preset changes only its documented fields");
 
     record *a = new_record(), *w = new_record(), *ref = new_record();
@@ -368,7 +376,7 @@ static void test_preset_wear(pw_context *ctx, const pw_model *m)
     pw_sim_config_preset_wear(&cfg);
     run_cfg(ctx, m, &cfg, T, w, &sw);
     pw_sim_config_init(&cfg);
-    cfg.rtol = 1e-10;
+    cfg.solver.rtol = 1e-10;
     run_cfg(ctx, m, &cfg, T, ref, &sr);
     const double e = n_error(w, ref);
     fprintf(stderr,

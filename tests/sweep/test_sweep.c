@@ -67,8 +67,8 @@ static void base_config(pw_sweep_config *c, const double *speeds, size_t n, cons
     c->n_polygons = np;
     c->settle_s = 0.5;
     c->measure_s = 1.0;
-    c->sim.contact = PW_SIM_CONTACT_LINEAR;
-    c->sim.output_contact = PW_SIM_CONTACT_SAME;
+    c->sim.contact.model = PW_SIM_CONTACT_LINEAR;
+    c->sim.contact.output_model = PW_SIM_CONTACT_SAME;
 }
 
 static size_t argmax(const double *x, size_t n)
@@ -119,8 +119,8 @@ static void test_resonance(void)
     base_config(&c0, speeds, NV, NULL, 0);
     c0.sperling.band_hi_hz = 80.0;
     pw_sweep *s = NULL, *s0 = NULL;
-    if (pw_sweep_create(ctx, m, &c, &s) != PW_OK || pw_sweep_run(s, NULL, NULL) != PW_OK ||
-        pw_sweep_create(ctx, m, &c0, &s0) != PW_OK || pw_sweep_run(s0, NULL, NULL) != PW_OK) {
+    if (pw_sweep_create(ctx, m, &c, &s) != PW_OK || pw_sweep_run(s) != PW_OK ||
+        pw_sweep_create(ctx, m, &c0, &s0) != PW_OK || pw_sweep_run(s0) != PW_OK) {
         report(ctx, "resonance sweep");
         PW_CHECK(0, "sweep");
         pw_sweep_destroy(s);
@@ -238,7 +238,7 @@ static void test_depth_scaling(void)
             }
             pw_sweep *s = NULL;
             pw_sweep_point pt;
-            if (pw_sweep_create(ctx, m, &c, &s) != PW_OK || pw_sweep_run(s, NULL, NULL) != PW_OK ||
+            if (pw_sweep_create(ctx, m, &c, &s) != PW_OK || pw_sweep_run(s) != PW_OK ||
                 pw_sweep_result(s, 0, &pt) != PW_OK) {
                 report(ctx, "depth sweep");
                 ok = 0;
@@ -315,14 +315,17 @@ static void test_repeat_and_wheels(void)
         goto done;
     }
     /* The callback stops the run after the first speed with its own status... */
-    PW_CHECK(pw_sweep_run(a, on_point, &ps) == PW_ECONFIG && ps.calls == 1 && ps.last == 0,
+    PW_CHECK((pw_sweep_set_point_fn(a, on_point, &ps), pw_sweep_run(a)) == PW_ECONFIG &&
+                 ps.calls == 1 && ps.last == 0,
              "callback stop (%zu calls)", ps.calls);
     pw_sweep_point pt;
     PW_CHECK(pw_sweep_result(a, 1, &pt) == PW_EINVAL, "speed 1 not run yet");
     /* ... and a second run does the rest only. */
     ps.stop_after = -1;
-    PW_CHECK(pw_sweep_run(a, on_point, &ps) == PW_OK && ps.calls == 2 && ps.last == 1, "resume");
-    PW_CHECK(pw_sweep_run(b, NULL, NULL) == PW_OK, "run b");
+    PW_CHECK((pw_sweep_set_point_fn(a, on_point, &ps), pw_sweep_run(a)) == PW_OK && ps.calls == 2 &&
+                 ps.last == 1,
+             "resume");
+    PW_CHECK(pw_sweep_run(b) == PW_OK, "run b");
     /* Same inputs, same results bit for bit; running a speed again changes nothing. */
     pw_sweep_point pa, pb;
     for (size_t i = 0; i < 2; i++) {
@@ -420,7 +423,7 @@ static void test_errors(void)
     c.sperling.band_hi_hz = 20;
     PW_CHECK(pw_sweep_create(ctx, m, &c, &s) == PW_EINVAL && s == NULL, "Sperling band");
     pw_sperling_config_init(&c.sperling);
-    c.sim.rtol = 0.5;
+    c.sim.solver.rtol = 0.5;
     PW_CHECK(pw_sweep_create(ctx, m, &c, &s) == PW_EINVAL && s == NULL, "sim config: rtol");
     pw_sim_config_init(&c.sim);
     c.n_speeds = 1;

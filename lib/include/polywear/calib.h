@@ -17,7 +17,7 @@
  * at the start and again after the global stage, so a target never jumps to another mode mid-run.
  *
  * Lifecycle: pw_calib_load (parse, load the model, assign modes at the nominal point),
- * optional pw_calib_set_config / pw_calib_set_progress, pw_calib_run (global + local stage;
+ * optional pw_calib_set_config / pw_calib_set_progress_fn, pw_calib_run (global + local stage;
  * the model is left at the optimum), pw_calib_analyse (sensitivities and identifiability),
  * then the accessors and writers. No NLopt type appears here.
  */
@@ -91,9 +91,9 @@ void pw_calib_destroy(pw_calib *cal);
 void pw_calib_get_config(const pw_calib *cal, pw_calib_config *cfg);
 pw_status pw_calib_set_config(pw_calib *cal, const pw_calib_config *cfg);
 
-/* Progress: called every `every` evaluations and at the end of each stage. Return nonzero to
- * stop the optimisation (pw_calib_run then returns PW_OK with the best point so far and
- * stopped = 1 in the summary). */
+/* Progress: called every pw_calib_set_progress_every evaluations (default 100) and at the end
+ * of each stage. A status other than PW_OK stops the optimisation: pw_calib_run leaves the
+ * model at the best point so far, sets stopped = 1 in the summary and returns that status. */
 typedef struct {
     const char *stage;     /* "global" or "local" */
     size_t evals;          /* evaluations so far in this stage */
@@ -102,8 +102,11 @@ typedef struct {
     double best_objective; /* [1] best J so far */
 } pw_calib_progress;
 
-typedef int (*pw_calib_progress_fn)(void *user, const pw_calib_progress *p);
-void pw_calib_set_progress(pw_calib *cal, pw_calib_progress_fn fn, void *user, size_t every);
+typedef pw_status (*pw_calib_progress_fn)(void *user, const pw_calib_progress *p);
+/* Install the progress callback (NULL: none). */
+void pw_calib_set_progress_fn(pw_calib *cal, pw_calib_progress_fn fn, void *user);
+/* Evaluations between progress calls, >= 1 (0 restores the default 100). */
+void pw_calib_set_progress_every(pw_calib *cal, size_t every);
 
 /* Run the global stage (unless "none"), re-take the reference shapes at its best point, then
  * the local stage (unless "none"), and leave the model at the best point found. Evaluations

@@ -113,6 +113,88 @@ size_t pw_context_format_error(const pw_context *ctx, char *buf, size_t size);
 /* Forget the last error. */
 void pw_context_clear(pw_context *ctx);
 
+/* ==== Settings tables ======================================================================
+ * One table per configuration struct describes each of its settings once: the key, where the
+ * field lives, its type, its SI unit and range, the default and a help text. The same rows
+ * fill the defaults, parse a value given as text (command-line options, YAML keys), check a
+ * whole struct (the library's own validation), and format the help lines and the YAML
+ * settings lines of a sidecar, so that none of these can drift from another. None of the
+ * functions allocates or prints: text goes to a caller's buffer. */
+
+typedef enum {
+    PW_SETTING_DOUBLE, /* double; text: a number, or "auto"/"nan" with PW_SETTING_NAN_AUTO */
+    PW_SETTING_SIZE,   /* size_t; text: a non-negative integer */
+    PW_SETTING_INT,    /* int */
+    PW_SETTING_LONG,   /* long */
+    PW_SETTING_U64,    /* unsigned long long (seeds); the range is checked as a double */
+    PW_SETTING_BOOL,   /* int, 0 or 1; text: 0/1, true/false, yes/no, on/off */
+    PW_SETTING_ENUM,   /* int or a C enum of int size: one of the choices, by name */
+    PW_SETTING_FLAGS   /* unsigned: a comma list of choice names, their values OR-ed */
+} pw_setting_type;
+
+/* Range flags of a row: the bounds are inclusive unless marked open. */
+#define PW_SETTING_MIN_OPEN 1u /* value > min */
+#define PW_SETTING_MAX_OPEN 2u /* value < max (an open +inf bound means "finite") */
+#define PW_SETTING_NAN_AUTO 4u /* NaN is allowed and means "automatic" (text "auto") */
+
+/* A named value of an enum or flags setting. */
+typedef struct {
+    const char *name;
+    int value;
+} pw_setting_choice;
+
+typedef struct {
+    const char *key;        /* "solver.rtol": the option/YAML key, group "." name */
+    size_t offset;          /* offsetof the field in the configuration struct */
+    pw_setting_type type;   /* storage type of the field */
+    const char *unit;       /* SI unit of the field ("" for dimensionless, names, flags) */
+    const char *input_unit; /* unit of text values (command line, YAML, sidecar), NULL = unit */
+    double input_factor;    /* text value = SI value x input_factor (3.6 for km/h of m/s); 1
+                               when input_unit is NULL */
+    double min, max;        /* [unit] range of numeric and bool settings, SI; -HUGE_VAL/HUGE_VAL
+                               for none */
+    unsigned flags;         /* PW_SETTING_MIN_OPEN | PW_SETTING_MAX_OPEN | PW_SETTING_NAN_AUTO */
+    double def;             /* [unit] default (SI; an enum/flags value; NaN = automatic) */
+    const pw_setting_choice *choices; /* names of an enum or flags setting, else NULL */
+    size_t n_choices;
+    const char *help; /* one sentence fragment, without unit, range or default */
+} pw_setting;
+
+/* Row with key `key` in table[0..n-1], NULL if none. */
+const pw_setting *pw_settings_find(const pw_setting *table, size_t n, const char *key);
+
+/* Write every row's default into obj (other fields are left as they are). */
+void pw_settings_defaults(const pw_setting *table, size_t n, void *obj);
+
+/* Set the field of `key` in obj from text in the row's input unit (converted to SI), after the
+ * range check of pw_settings_check. Errors (obj unchanged): PW_EINVAL "unknown setting 'x'
+ * (did you mean 'y'?)" or "KEY: 'text' is not a number" (or not one of the names),
+ * PW_ERANGE "KEY = VALUE UNIT: must be in [MIN, MAX] UNIT" with value and range in the input
+ * unit. */
+pw_status pw_settings_set(pw_context *ctx, const pw_setting *table, size_t n, void *obj,
+                          const char *key, const char *text);
+
+/* Check every row of obj (in table order; the first failure is reported): PW_EINVAL (a bad
+ * argument of the call that checks) with the message of pw_settings_set, the value and range
+ * in the input unit, or "KEY = N: not one of NAMES" for an enum/flags value without a name. */
+pw_status pw_settings_check(pw_context *ctx, const pw_setting *table, size_t n, const void *obj);
+
+/* The value of row s in obj as text in its input unit (the shortest "%.15g".."%.17g" that
+ * reads back to the same double; "auto" for NaN; enum and flags as names). Returns the length
+ * it wanted (snprintf-like; buf always NUL-terminated when size > 0). */
+size_t pw_setting_format_value(const pw_setting *s, const void *obj, char *buf, size_t size);
+
+/* One help line of row s, without the key: "HELP [UNIT], RANGE; default DEF" (e.g.
+ * "relative tolerance, in [1e-12, 0.01]; default 1e-06"; enums list their names). Returns the
+ * length it wanted. */
+size_t pw_setting_format_help(const pw_setting *s, char *buf, size_t size);
+
+/* YAML lines "KEY: VALUE" (with "  # UNIT" when the input unit is not empty) of every row, each
+ * preceded by `indent`, into buf. Each line fed back through pw_settings_set gives the same
+ * value bit for bit. Returns the length it wanted. */
+size_t pw_settings_format_yaml(const pw_setting *table, size_t n, const void *obj,
+                               const char *indent, char *buf, size_t size);
+
 #ifdef __cplusplus
 }
 #endif

@@ -116,110 +116,189 @@ typedef struct {
     double distance_m;                 /* [m] distance run since t = 0, integral of V dt */
 } pw_sim_sample;
 
-/* Sample callback; a status other than PW_OK stops pw_sim_advance, which returns it. */
+/* Sample callback (pw_sim_set_sample_fn); a status other than PW_OK stops pw_sim_advance,
+ * which returns it. */
 typedef pw_status (*pw_sim_sample_fn)(void *user, const pw_sim_sample *sample);
 
+/* The simulation settings come in parts, each described by a settings table
+ * (polywear/core.h, pw_setting) that gives key, unit, range, default and help of every field:
+ * pw_sim_config_init fills the defaults from the tables, pw_sim_create checks every field
+ * through them, and the command line, the synth spec and the settings sidecars use the same
+ * rows (docs/settings.md). The tables' keys are "PART.FIELD" (solver.rtol, contact.model,
+ * track.av, ...); pw_sim_settings_part lists the parts. */
+
+/* Solver: integration method and accuracy. */
 typedef struct {
-    double speed_mps;       /* V [m/s], 0 <= V <= 150; default 85/3.6. At V = 0 there is no creep
-                               (creepages are undefined) and the wheels do not turn */
-    double dt_out_s;        /* output step [s], 1e-7 <= dt_out <= 1; default 1e-4 */
-    pw_sim_method method;   /* default PW_SIM_ARKODE */
-    int erk_order;          /* ARKODE: order of the default embedded ERK table, 2, 3, 4, 5, 6 or 8;
-                               default 5 (fewest RHS evaluations at rtol 1e-6 in
-                               tests/bench/bench_dynamics.c); ignored by CVODE */
-    double rtol;            /* relative tolerance [1], 1e-12 <= rtol <= 1e-2; default 1e-6 */
-    double atol;            /* absolute tolerance of every state [m, m/s, rad, rad/s] > 0;
-                               default 1e-10 */
-    double atol_omega_ref;  /* omega_ref [rad/s], 0 <= omega_ref <= 1e7: > 0 gives per-state
-                               absolute tolerances, atol for the displacements, rotations and
-                               Maxwell deflections [m, rad] and atol * omega_ref for the
-                               velocities [m/s, rad/s] (v = omega x: the velocity error that
-                               comes with a displacement error atol at omega_ref); e.g.
-                               2 pi 250 = 1570.8 rad/s for the frequencies of polygonal wear.
-                               0 (default) = the one scalar atol for every state */
-    double max_step_s;      /* [s] >= 0, largest solver step; 0 (default) = no limit */
-    long max_steps;         /* solver steps per pw_sim_advance call, >= 1; default 10000000 */
-    pw_sim_contact contact; /* tangential model in the equations of motion; default
-                               PW_SIM_CONTACT_POLACH (the trajectory hardly depends
-                               on it: see output_contact) */
-    pw_sim_contact output_contact;    /* model re-solved at the output samples for the
-                                         recorded forces and powers (wear quantities), from
-                                         the interpolated state; PW_SIM_CONTACT_SAME = as in
-                                         the equations; default PW_SIM_CONTACT_FASTSIM */
-    pw_fastsim_config fastsim;        /* grid in the equations; default 12 x 12, parabolic */
-    pw_fastsim_config output_fastsim; /* grid at the output samples; default 20 x 20 */
-    pw_polach_config polach;          /* default pw_polach_config_init */
-    double contact_angle_rad;         /* gamma [rad], |gamma| < 0.5; default NaN = atan(conicity) of
-                                         the model: the contact normal of the left wheel is
-                                         (0, -sin gamma, cos gamma), of the right (0, sin gamma,
-                                         cos gamma) */
-    size_t max_profile_points;        /* largest wheel profile grid, 8..2^22; default 8192 */
-    double profile_ramp_s;            /* [s] >= 0: the radius deviations are faded in smoothly
-                                         (3u^2 - 2u^3, u = t / ramp) over this time after t = 0, so the
-                                         run does not start with a load step that rings the lightly
-                                         damped wheel-on-rail (P2) modes; 0 = none; default 0.1. The
-                                         output radius_dev includes the ramp */
-    /* Vertical track irregularity (rigid track whose rail level varies): a seeded
-     * realisation of the German vertical spectrum S = A_v Oc^2/((O^2+Or^2)(O^2+Oc^2)),
-     * Oc = 0.8246, Or = 0.0206 rad/m, periodic over track_length_m, wavelengths in
-     * [lambda_min, lambda_max]; the wheel at longitudinal position x sees z(x + V t). */
-    double track_av;               /* A_v [m rad], 0..1e-3; 0 = smooth rail (default);
-                                      German "low disturbance" 4.032e-7, "high" 1.080e-6 */
-    double track_length_m;         /* [m] period, >= lambda_max; default 1000 */
-    double track_lambda_min_m;     /* [m] > 0, default 1; 8 length/lambda_min <= 2^22 */
-    double track_lambda_max_m;     /* [m] > lambda_min, default 120 */
-    unsigned long long track_seed; /* default 1; same seed, same track */
-    /* Lateral and cross-level irregularity (docs/dynamics.md "Track irregularity"): the German
-     * alignment spectrum S_a = A_a Oc^2/((O^2+Or^2)(O^2+Oc^2)) (rail lateral displacement y_r,
-     * the same for both rails) and cross-level S_c = (A_v/b^2) Oc^2 O^2/((O^2+Or^2)(O^2+Oc^2)
-     * (O^2+Os^2)), Os = 0.4380 rad/m, b = 0.75 m (an angle theta_c [rad]: the left rail is
-     * b_c theta_c higher and the right one b_c theta_c lower than the vertical level z_v, b_c the
-     * model's contact half gauge), each with its own phases from the one seed. */
-    unsigned track_components; /* PW_TRACK_* bits, the components used when an irregularity is
-                                  on (track_av > 0 or track_harmonic_wavelength_m > 0);
-                                  default PW_TRACK_ALL (vertical, alignment, cross-level) */
-    double track_aa;           /* A_a [m rad] of the alignment spectrum, 0..1e-3, or NaN
-                                  (default) = pw_track_german_aa(track_av): 2.119e-7 with the
-                                  low and 6.125e-7 with the high vertical level */
-    /* Validation input instead of the spectra: with track_harmonic_wavelength_m > 0 each
-     * selected component is a single cosine of that wavelength (phase 0 at s = 0),
+    pw_sim_method method;  /* solver.method: arkode | cvode; default PW_SIM_ARKODE */
+    int erk_order;         /* solver.erk_order: ARKODE order of the default embedded ERK table,
+                              2, 3, 4, 5, 6 or 8; default 5 (fewest RHS evaluations at rtol 1e-6
+                              in tests/bench/bench_dynamics.c); ignored by CVODE */
+    double rtol;           /* solver.rtol: relative tolerance [1], 1e-12 <= rtol <= 1e-2;
+                              default 1e-6 */
+    double atol;           /* solver.atol: absolute tolerance of every state [m, m/s, rad, rad/s],
+                              finite and > 0; default 1e-10 */
+    double atol_omega_ref; /* solver.atol_omega_ref: omega_ref [rad/s], 0 <= omega_ref <= 1e7:
+                              > 0 gives per-state absolute tolerances, atol for the
+                              displacements, rotations and Maxwell deflections [m, rad] and
+                              atol * omega_ref for the velocities [m/s, rad/s] (v = omega x:
+                              the velocity error that comes with a displacement error atol at
+                              omega_ref); e.g. 2 pi 250 = 1570.8 rad/s for the frequencies of
+                              polygonal wear. 0 (default) = the one scalar atol for every
+                              state */
+    double max_step_s;     /* solver.max_step_s: largest solver step [s], finite and >= 0;
+                              0 (default) = no limit */
+    long max_steps;        /* solver.max_steps: solver steps per pw_sim_advance call, 1..1e12;
+                              default 10000000 */
+    int fast_math;         /* solver.fast_math: 0 (default) or 1: algebraically equal forms that
+                              round differently in the right-hand side: the Hertz patch scale
+                              (N/N0)^(1/3) as sqrt(delta/delta0) (no cbrt) and Polach with
+                              fast_math (polywear/contact.h). Any change of rounding in the
+                              right-hand side changes the adaptive step sequence, so results
+                              differ from fast_math 0 at the level of the integration error
+                              (about 1e-6 of the signal range at rtol 1e-6), not at 1e-16; about
+                              10 % less time with Polach (docs/dynamics.md "Performance") */
+} pw_sim_solver_config;
+
+/* Contact: tangential models, their grids, contact angle, low-speed creep regularisation. */
+typedef struct {
+    pw_sim_contact model;             /* contact.model: tangential model in the equations of motion,
+                                         fastsim | polach | linear | none; default
+                                         PW_SIM_CONTACT_POLACH (the trajectory hardly depends on it:
+                                         see output_model) */
+    pw_sim_contact output_model;      /* contact.output_model: model re-solved at the output samples
+                                         for the recorded forces and powers (wear quantities), from
+                                         the interpolated state; PW_SIM_CONTACT_SAME = as in the
+                                         equations; default PW_SIM_CONTACT_FASTSIM */
+    pw_fastsim_config fastsim;        /* contact.fastsim_nx, _ny, _bound: grid in the equations,
+                                         1..1000 each; default 12 x 12, parabolic */
+    pw_fastsim_config output_fastsim; /* contact.output_fastsim_nx, _ny, _bound: grid at the
+                                         output samples; default 20 x 20 */
+    pw_polach_config polach;          /* contact.polach_k_a, _k_s, _with_spin; default
+                                         pw_polach_config_init (its fast_math follows
+                                         solver.fast_math) */
+    double angle_rad;                 /* contact.angle_rad: gamma [rad], |gamma| < 0.5, or NaN
+                                         (default, "auto") = atan(conicity) of the model: the contact
+                                         normal of the left wheel is (0, -sin gamma, cos gamma), of
+                                         the right (0, sin gamma, cos gamma) */
+    double creep_speed_floor_mps;     /* contact.creep_speed_floor_mps [m/s], 0..150: for
+                                         0 < V < floor the creepages are the slip velocities over the
+                                         floor instead of over V (the creep damping ~ 1/V would make
+                                         the equations arbitrarily stiff when a train starts or
+                                         stops), and the creep forces are weighted by V/floor,
+                                         F = (V/floor) F(slip/floor), continuous from 0 at V = 0; no
+                                         effect for V >= floor; V = 0 exactly still means no creep;
+                                         0 = no regularisation. Default 1 */
+} pw_sim_contact_config;
+
+/* Track irregularity (rigid track whose rail level varies, docs/dynamics.md "Track
+ * irregularity"): a seeded realisation of the German vertical spectrum
+ * S = A_v Oc^2/((O^2+Or^2)(O^2+Oc^2)), Oc = 0.8246, Or = 0.0206 rad/m, periodic over length_m,
+ * wavelengths in [lambda_min, lambda_max]; the wheel at longitudinal position x sees
+ * z(x + V t). Lateral and cross-level: the German alignment spectrum
+ * S_a = A_a Oc^2/((O^2+Or^2)(O^2+Oc^2)) (rail lateral displacement y_r, the same for both
+ * rails) and cross-level S_c = (A_v/b^2) Oc^2 O^2/((O^2+Or^2)(O^2+Oc^2)(O^2+Os^2)),
+ * Os = 0.4380 rad/m, b = 0.75 m (an angle theta_c [rad]: the left rail is b_c theta_c higher
+ * and the right one b_c theta_c lower than the vertical level z_v, b_c the model's contact half
+ * gauge), each with its own phases from the one seed. */
+typedef struct {
+    double av;               /* track.av: A_v [m rad], 0..1e-3; 0 = smooth rail (default);
+                                German "low disturbance" 4.032e-7, "high" 1.080e-6 */
+    double aa;               /* track.aa: A_a [m rad] of the alignment spectrum, 0..1e-3, or
+                                NaN (default, "auto") = pw_track_german_aa(av): 2.119e-7 with
+                                the low and 6.125e-7 with the high vertical level */
+    double length_m;         /* track.length_m: period [m], >= lambda_max; default 1000 */
+    double lambda_min_m;     /* track.lambda_min_m [m] > 0, default 1; 8 length/lambda_min
+                                <= 2^22 */
+    double lambda_max_m;     /* track.lambda_max_m [m] > lambda_min, default 120 */
+    unsigned long long seed; /* track.seed: default 1; same seed, same track */
+    unsigned components;     /* track.components: PW_TRACK_* bits, the components used when an
+                                irregularity is on (av > 0 or harmonic_wavelength_m > 0);
+                                default PW_TRACK_ALL (vertical, alignment, cross-level) */
+    /* Validation input instead of the spectra: with harmonic_wavelength_m > 0 each selected
+     * component is a single cosine of that wavelength (phase 0 at s = 0),
      * z_v = harmonic_z cos(2 pi s / wl), y_r = harmonic_y cos(..), theta_c = harmonic_cl cos(..);
-     * the wavelength must divide track_length_m (to 1e-9) and lie in [lambda_min, length]. */
-    double track_harmonic_wavelength_m; /* [m] 0 (default): the spectra */
-    double track_harmonic_z_m;          /* [m] |z| < 0.05; default 0 */
-    double track_harmonic_y_m;          /* [m] |y| < 0.05; default 0 */
-    double track_harmonic_cl_rad;       /* [rad] |theta_c| < 0.05; default 0 */
-    /* Time-varying forward speed (docs/synth.md, "Time-varying speed"): a piecewise-linear
-     * table V(t) through (speed_profile_t[i], speed_profile_v[i]), held at its last value
-     * after the last time; the distance s(t) = integral of V dt is exact for the linear
-     * segments, the wheel angle is s / R0 + beta, the track position x0 + s, the creepages use
-     * V(t). NULL/0 (default): the constant speed_mps. The table is copied at create. */
-    const double *speed_profile_t; /* [s] n_speed_profile times: [0] = 0, strictly increasing,
-                                      finite */
-    const double *speed_profile_v; /* [m/s] n_speed_profile speeds, each in [0, 150] */
-    size_t n_speed_profile;        /* 0 (constant speed_mps) or 1..10^7 points */
-    double creep_speed_floor_mps;  /* [m/s] >= 0: for 0 < V < floor the creepages are the slip
-                                      velocities over the floor instead of over V (the creep
-                                      damping ~ 1/V would make the equations arbitrarily stiff
-                                      when a train starts or stops), and the creep forces are
-                                      weighted by V/floor, F = (V/floor) F(slip/floor),
-                                      continuous from 0 at V = 0; no effect for V >= floor;
-                                      V = 0 exactly still means no creep; 0 = no
-                                      regularisation. Default 1 */
-    int fast_math;                 /* 0 (default) or 1: algebraically equal forms that round
-                                      differently in the right-hand side: the Hertz patch scale
-                                      (N/N0)^(1/3) as sqrt(delta/delta0) (no cbrt) and Polach
-                                      with fast_math (polywear/contact.h). Any change of
-                                      rounding in the right-hand side changes the adaptive
-                                      step sequence, so results differ from fast_math 0 at
-                                      the level of the integration error (about 1e-6 of the
-                                      signal range at rtol 1e-6), not at 1e-16; about 10 %
-                                      less time with Polach (docs/dynamics.md "Performance") */
-    pw_sim_sample_fn on_sample;    /* may be NULL (no output) */
-    void *user;
+     * the wavelength must divide length_m (to 1e-9) and lie in [lambda_min, length]. */
+    double harmonic_wavelength_m; /* track.harmonic_wavelength_m [m], finite, >= 0; 0
+                                     (default): the spectra */
+    double harmonic_z_m;          /* track.harmonic_z_m [m] |z| < 0.05; default 0 */
+    double harmonic_y_m;          /* track.harmonic_y_m [m] |y| < 0.05; default 0 */
+    double harmonic_cl_rad;       /* track.harmonic_cl_rad [rad] |theta_c| < 0.05; default 0 */
+} pw_sim_track_config;
+
+/* Forward speed: constant, or a time-varying piecewise-linear table (docs/synth.md,
+ * "Time-varying speed") V(t) through (profile_t[i], profile_v[i]), held at its last value
+ * after the last time; the distance s(t) = integral of V dt is exact for the linear segments,
+ * the wheel angle is s / R0 + beta, the track position x0 + s, the creepages use V(t). The
+ * table is copied at create. */
+typedef struct {
+    double v_mps;            /* speed.v: V [m/s], 0 <= V <= 150 (text in km/h, 0..540);
+                                default 85/3.6. At V = 0 there is no creep (creepages are
+                                undefined) and the wheels do not turn. Used when n_profile = 0 */
+    const double *profile_t; /* [s] n_profile times: [0] = 0, strictly increasing, finite */
+    const double *profile_v; /* [m/s] n_profile speeds, each in [0, 150] */
+    size_t n_profile;        /* 0 (default: the constant v_mps) or 1..10^7 points */
+} pw_sim_speed_config;
+
+/* Wheel profiles: how the radius deviations enter. */
+typedef struct {
+    size_t max_points; /* profile.max_points: largest wheel profile grid, 8..2^22; default 8192 */
+    double ramp_s;     /* profile.ramp_s [s], finite and >= 0: the radius deviations are faded
+                          in smoothly (3u^2 - 2u^3, u = t / ramp) over this time after t = 0, so
+                          the run does not start with a load step that rings the lightly damped
+                          wheel-on-rail (P2) modes; 0 = none; default 0.1. The output radius_dev
+                          includes the ramp */
+} pw_sim_profile_config;
+
+/* Outputs: the sample grid. */
+typedef struct {
+    double dt_s; /* output.dt_s: output step [s], 1e-7 <= dt <= 1; default 1e-4 */
+} pw_sim_output_config;
+
+typedef struct {
+    pw_sim_solver_config solver;
+    pw_sim_contact_config contact;
+    pw_sim_track_config track;
+    pw_sim_speed_config speed;
+    pw_sim_profile_config profile;
+    pw_sim_output_config output;
 } pw_sim_config;
 
+/* Defaults of every part, from the tables (and pw_fastsim_config_init/pw_polach_config_init
+ * for the fields the tables do not list). */
 void pw_sim_config_init(pw_sim_config *cfg);
+
+/* The tables of the parts, each with offsets into its part struct ("solver" ->
+ * pw_sim_solver_config). */
+const pw_setting *pw_sim_solver_settings(size_t *n);
+const pw_setting *pw_sim_contact_settings(size_t *n);
+const pw_setting *pw_sim_track_settings(size_t *n);
+const pw_setting *pw_sim_speed_settings(size_t *n);
+const pw_setting *pw_sim_profile_settings(size_t *n);
+const pw_setting *pw_sim_output_settings(size_t *n);
+
+/* Part i (0 <= i < pw_sim_settings_part_count(), in the order solver, contact, track, speed,
+ * profile, output): its name, its table (*n rows) and the part inside cfg (NULL for i out of
+ * range). */
+size_t pw_sim_settings_part_count(void);
+const char *pw_sim_settings_part(size_t i, const pw_setting **table, size_t *n);
+void *pw_sim_config_part(pw_sim_config *cfg, size_t i);
+const void *pw_sim_config_part_const(const pw_sim_config *cfg, size_t i);
+
+/* Row of a key of any part ("solver.rtol"), NULL if none; *part receives its part index. */
+const pw_setting *pw_sim_settings_find(const char *key, size_t *part);
+
+/* pw_settings_set on the part that owns `key` (errors as pw_settings_set; an unknown key is
+ * suggested among the keys of all parts). */
+pw_status pw_sim_config_set(pw_context *ctx, pw_sim_config *cfg, const char *key, const char *text);
+
+/* The checks of pw_sim_create: every table row, then what the rows cannot say (the track's
+ * band and grid, the speed table, contact.model not "same"). */
+pw_status pw_sim_config_check(pw_context *ctx, const pw_sim_config *cfg);
+
+/* YAML lines "KEY: VALUE" of every table row of every part (pw_settings_format_yaml), each
+ * preceded by indent. Returns the length it wanted. */
+size_t pw_sim_config_format_yaml(const pw_sim_config *cfg, const char *indent, char *buf,
+                                 size_t size);
 
 /* The wear preset: the accuracy the wear loop needs at about 1.9 times the speed of the
  * defaults (docs/dynamics.md "Performance", wear preset). Sets, on a config already
@@ -241,8 +320,13 @@ typedef struct pw_sim pw_sim;
 pw_status pw_sim_create(pw_context *ctx, const pw_model *model, const pw_sim_config *cfg,
                         pw_sim **out);
 
+/* Install the sample callback: fn(user, sample) for every output sample of pw_sim_advance
+ * (NULL: no output). A status other than PW_OK stops pw_sim_advance, which returns it. May be
+ * called at any time between advances. */
+void pw_sim_set_sample_fn(pw_sim *sim, pw_sim_sample_fn fn, void *user);
+
 /* Set the circumferential profile of wheel w: radius deviation [m] on the uniform grid
- * theta_k = 2 pi k / n (k = 0..n-1), 8 <= n <= max_profile_points, |r| < 0.05 m. Between the
+ * theta_k = 2 pi k / n (k = 0..n-1), 8 <= n <= profile.max_points, |r| < 0.05 m. Between the
  * grid points r(theta) is a periodic cubic spline (C2 across 0/2 pi). May be called at any
  * time (a step change of the input for the integrator). Never allocates. */
 pw_status pw_sim_set_wheel_profile(pw_sim *sim, size_t wheel, const double *radius_dev, size_t n);
@@ -262,7 +346,7 @@ size_t pw_sim_track_state_count(const pw_sim *sim);
 pw_status pw_sim_restart_track(pw_sim *sim, const double *q, const double *qdot,
                                const double *track_z, const double *track_zdot);
 
-/* Integrate to t_until [s] (> current time, else a no-op), calling on_sample for every
+/* Integrate to t_until [s] (> current time, else a no-op), calling the sample callback for every
  * output time k dt_out <= t_until not yet delivered (k = 0 included on the first call).
  * Never allocates. Solver failures are PW_ECONVERGE/PW_EEXTERNAL with the SUNDIALS flag
  * name and time; a contact failure returns the contact module's status. */
@@ -333,12 +417,12 @@ double pw_track_german_aa(double av);
 pw_status pw_track_components_parse(pw_context *ctx, const char *list, unsigned *out);
 const char *pw_track_components_name(unsigned components, char *buf, size_t size);
 
-/* Grid size n the simulation uses for cfg's track: ceil(8 length / lambda_min), at least 16
+/* Grid size n the simulation uses for a track: ceil(8 length / lambda_min), at least 16
  * (8 points per shortest wavelength; the spline of the grid is what the wheels see). */
-size_t pw_track_grid_points(const pw_sim_config *cfg);
+size_t pw_track_grid_points(const pw_sim_track_config *track);
 
-/* The realisation of one component (a single PW_TRACK_* bit) of cfg's track (track_av,
- * track_aa, band, length, seed or the single harmonic; track_components is not consulted) on
+/* The realisation of one component (a single PW_TRACK_* bit) of cfg's track (av, aa,
+ * band, length, seed or the single harmonic; components is not consulted) on
  * the uniform periodic grid s_j = j L / n, j = 0..n-1: z_v [m], y_r [m] or theta_c [rad],
  * exactly the values the simulation interpolates when n = pw_track_grid_points(cfg).
  * Spectral representation (Shinozuka & Jan 1972): harmonics Omega_k = 2 pi k / L with
@@ -349,8 +433,8 @@ size_t pw_track_grid_points(const pw_sim_config *cfg);
  * is a direct sum (its values are those of earlier versions bit for bit), alignment and
  * cross-level use pw_irfft. n >= 2 k_max + 2 (16 <= n <= 2^22). PW_EINVAL names a bad
  * field; PW_ENOMEM. */
-pw_status pw_track_realise(pw_context *ctx, const pw_sim_config *cfg, unsigned component, size_t n,
-                           double *out);
+pw_status pw_track_realise(pw_context *ctx, const pw_sim_track_config *track, unsigned component,
+                           size_t n, double *out);
 
 /* ==== Speed profiles and synthetic campaigns (lib/dynamics/synth.c, docs/synth.md) ======= */
 
@@ -370,7 +454,7 @@ typedef struct {
 
 void pw_station_profile_init(pw_station_profile *profile);
 
-/* The profile as a piecewise-linear table for pw_sim_config.speed_profile_*: at most
+/* The profile as a piecewise-linear table for pw_sim_config.speed.profile_*: at most
  * PW_STATION_PROFILE_POINTS points t[] [s] (t[0] = 0), v[] [m/s]; *n points, *duration_s the
  * time of the last. PW_EINVAL names a bad field. */
 #define PW_STATION_PROFILE_POINTS 6
@@ -422,16 +506,20 @@ double pw_synth_fs(const pw_synth *synth);                       /* logger rate 
 size_t pw_synth_channel_count(const pw_synth *synth);
 
 /* One logger frame: time [s] = index / fs, speed [m/s], channel values in the channels'
- * units (as written to the CSV). A status other than PW_OK stops the run. */
+ * units (as written to the CSV). A status other than PW_OK stops the run, which returns it. */
 typedef pw_status (*pw_synth_frame_fn)(void *user, size_t index, double t, double speed_mps,
                                        const double *values, size_t n_values);
-/* Progress: simulated time done / total [s]. */
-typedef void (*pw_synth_progress_fn)(void *user, double done_s, double total_s);
+/* Progress of a run: simulated time done / total [s]. A status other than PW_OK stops the run,
+ * which returns it. */
+typedef pw_status (*pw_synth_progress_fn)(void *user, double done_s, double total_s);
+
+/* Install the frame and progress callbacks (each may be NULL: frames dropped, no progress). */
+void pw_synth_set_frame_fn(pw_synth *synth, pw_synth_frame_fn fn, void *user);
+void pw_synth_set_progress_fn(pw_synth *synth, pw_synth_progress_fn fn, void *user);
 
 /* Simulate run `run` from t = 0 and deliver its frames in order (floor(duration fs) + 1 of
- * them). on_progress may be NULL. Never allocates. */
-pw_status pw_synth_run(pw_synth *synth, size_t run, pw_synth_frame_fn on_frame,
-                       pw_synth_progress_fn on_progress, void *user);
+ * them) to the frame callback. Never allocates. */
+pw_status pw_synth_run(pw_synth *synth, size_t run);
 
 /* Write the CSV header line (time_s,speed_kmh,columns...) / the campaign YAML / the settings
  * (YAML lines: model, overrides, solver, logger, filter, noise, track, runs) to f. */
@@ -471,8 +559,8 @@ typedef struct {
                                             sensor row: lateral when its lateral DOF weights
                                             exceed its bounce weights, else vertical */
     pw_sim_config sim; /* integration and contact settings (pw_sim_config_init defaults);
-                          speed_mps, on_sample and user are set by the sweep and
-                          max_profile_points by profile_points */
+                          speed.v_mps is set by the sweep and profile.max_points by
+                          profile_points */
 } pw_sweep_config;
 
 void pw_sweep_config_init(pw_sweep_config *cfg);
@@ -515,11 +603,15 @@ pw_status pw_sweep_create(pw_context *ctx, pw_model *model, const pw_sweep_confi
 /* Run speed i (0 <= i < n_speeds; again = the same result). Never allocates. */
 pw_status pw_sweep_run_speed(pw_sweep *sweep, size_t i);
 
-/* Per-speed callback of pw_sweep_run (progress); a status other than PW_OK stops the run. */
-typedef pw_status (*pw_sweep_fn)(void *user, const pw_sweep_point *point);
+/* Per-speed callback of pw_sweep_run (results, progress); a status other than PW_OK stops the
+ * run, which returns it. */
+typedef pw_status (*pw_sweep_point_fn)(void *user, const pw_sweep_point *point);
 
-/* Run every speed not yet run, in list order, calling on_point (may be NULL) after each. */
-pw_status pw_sweep_run(pw_sweep *sweep, pw_sweep_fn on_point, void *user);
+/* Install the per-speed callback (NULL: none). */
+void pw_sweep_set_point_fn(pw_sweep *sweep, pw_sweep_point_fn fn, void *user);
+
+/* Run every speed not yet run, in list order, calling the point callback after each. */
+pw_status pw_sweep_run(pw_sweep *sweep);
 
 size_t pw_sweep_speed_count(const pw_sweep *sweep);
 size_t pw_sweep_sensor_count(const pw_sweep *sweep);
