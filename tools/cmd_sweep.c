@@ -494,6 +494,7 @@ int cmd_sweep(int argc, char **argv)
     }
     cfg.speeds_mps = speeds;
     cfg.n_speeds = n_speeds;
+    cfg.sim.profile.max_points = cfg.profile_points; /* what the sweep uses (and records) */
     cfg.polygons = terms;
     cfg.n_polygons = n_terms;
     cfg.polygon_wheel = term_wheel;

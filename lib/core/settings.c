@@ -123,11 +123,11 @@ static void format_range(text_buf *t, const pw_setting *s, const char *unit)
     int hi_open = (s->flags & PW_SETTING_MAX_OPEN) != 0;
     int lo_inf = isinf(s->min), hi_inf = isinf(s->max);
     if (!lo_inf && !hi_inf) {
-        tb_printf(t, "in %c%.6g, %.6g%c", lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']');
+        tb_printf(t, "in %c%.10g, %.10g%c", lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']');
     } else if (!lo_inf) {
-        tb_printf(t, "%s%s %.6g", hi_open ? "finite and " : "", lo_open ? ">" : ">=", lo);
+        tb_printf(t, "%s%s %.10g", hi_open ? "finite and " : "", lo_open ? ">" : ">=", lo);
     } else if (!hi_inf) {
-        tb_printf(t, "%s %.6g", hi_open ? "<" : "<=", hi);
+        tb_printf(t, "%s %.10g", hi_open ? "<" : "<=", hi);
     } else {
         tb_printf(t, "%s", hi_open || lo_open ? "finite" : "a number");
     }

@@ -390,7 +390,7 @@ static pw_status eval(pw_sim *s, double t, const double *y, double *ydot, int re
     double Vc = V < s->cfg.contact.creep_speed_floor_mps ? s->cfg.contact.creep_speed_floor_mps : V;
     double cw =
         V < s->cfg.contact.creep_speed_floor_mps ? V / s->cfg.contact.creep_speed_floor_mps : 1.0;
-    /* Smooth start of the out-of-roundness (C1 ramp 3u^2 - 2u^3 over profile_ramp_s), so the
+    /* Smooth start of the out-of-roundness (C1 ramp 3u^2 - 2u^3 over profile.ramp_s), so the
      * first contact does not hit the wheel like a step. */
     double ramp = 1.0, ramp_rate = 0.0; /* ramp and d ramp / dt [1/s] */
     if (s->cfg.profile.ramp_s > 0 && t < s->cfg.profile.ramp_s) {
@@ -1126,7 +1126,7 @@ pw_status pw_sim_set_wheel_profile(pw_sim *s, size_t wheel, const double *r, siz
     }
     if (n < 8 || n > s->cfg.profile.max_points) {
         return PW_FAIL(s->ctx, PW_EINVAL,
-                       "wheel %zu: profile of %zu points: need 8 to max_profile_points = %zu",
+                       "wheel %zu: profile of %zu points: need 8 to profile.max_points = %zu",
                        wheel, n, s->cfg.profile.max_points);
     }
     for (size_t k = 0; k < n; k++) {

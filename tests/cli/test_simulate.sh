@@ -132,4 +132,38 @@ col_i=$(head -1 lumped.csv | tr ',' '\n' | grep -n "^wheelset_1_left_rail_deflec
 holds "rail deflection 1 um .. 0.5 mm" "$(awk -F, -v c="$col_i" 'NR > 1 { v = $c < 0 ? -$c : $c; if (v > m) m = v }
     END { print (m > 1e-6 && m < 5e-4) ? 1 : 0 }' lumped.csv)"
 
+# ---- settings through the tables: --set KEY=VALUE, aliases, errors, sidecar lines -----------
+expect 0 "--rtol alias" -- "$PW" simulate "$MODEL" --speed 47.3 --duration 0.04 --polygon 6:0.04 \
+    --rtol 1e-7 --dt-out 2e-4 -o alias.csv --quiet
+expect 0 "--set solver.rtol" -- "$PW" simulate "$MODEL" --set speed.v=47.3 --speed 47.3 \
+    --duration 0.04 --polygon 6:0.04 --set solver.rtol=1e-7 --set output.dt_s=2e-4 -o set.csv --quiet
+same_file alias.csv set.csv "--set KEY=VALUE = the option that aliases the key"
+contains set.csv.yaml "^solver.rtol: 1e-07$" "sidecar line from the table"
+contains set.csv.yaml "^output.dt_s: 0.0002  # s$" "sidecar line with its unit"
+contains set.csv.yaml "^speed.v: 47.3  # km/h$" "sidecar speed in its input unit"
+# Every table line of the sidecar, fed back as --set, gives the same run.
+sets=$(sed -n 's/^\([a-z_]*\.[a-z_]*\): \([^ ]*\).*$/--set \1=\2/p' set.csv.yaml | tr '\n' ' ')
+# shellcheck disable=SC2086 # one word per --set and value
+expect 0 "sidecar fed back" -- "$PW" simulate "$MODEL" --speed 47.3 --duration 0.04 \
+    --polygon 6:0.04 $sets -o back.csv --quiet
+same_file set.csv back.csv "sidecar settings reproduce the run"
+expect 64 "unknown key" -- "$PW" simulate "$MODEL" --speed 40 --duration 0.01 --set solver.rtl=1e-7
+contains err.txt "polywear: simulate: error: option --set: unknown setting 'solver.rtl' (did you mean 'solver.rtol'?)" "did you mean"
+expect 64 "out of range" -- "$PW" simulate "$MODEL" --speed 40 --duration 0.01 --set solver.rtol=0.5
+contains err.txt "option --set: solver.rtol = 0.5: must be in \[1e-12, 0.01\]" "range message"
+expect 64 "alias out of range" -- "$PW" simulate "$MODEL" --speed 600 --duration 0.01
+contains err.txt "option --speed: speed.v = 600 km/h: must be in \[0, 540\] km/h" "speed range"
+expect 64 "bad enum" -- "$PW" simulate "$MODEL" --speed 40 --duration 0.01 --method cvod
+contains err.txt "option --method: solver.method: value 'cvod' is not one of arkode, cvode (did you mean 'cvode'?)" "enum message"
+expect 64 "no =" -- "$PW" simulate "$MODEL" --speed 40 --duration 0.01 --set solver.rtol
+contains err.txt "option --set: expected KEY=VALUE, got 'solver.rtol'" "KEY=VALUE"
+# --preset wear fills only the settings not given explicitly, whatever their order.
+expect 0 "preset with --set" -- "$PW" simulate "$MODEL" --speed 40 --duration 0.01 \
+    --set solver.rtol=3e-6 --preset wear -o preset.csv --quiet
+contains preset.csv.yaml "^solver.rtol: 3e-06$" "explicit setting wins over the preset"
+contains preset.csv.yaml "^solver.fast_math: 1$" "preset fills the rest"
+expect 0 "list settings" -- "$PW" simulate --list-settings
+contains out.txt "^  solver.rtol  *relative tolerance, in \[1e-12, 0.01\]; default 1e-06$" "list line"
+contains out.txt "^  track.components  *components used" "list flags"
+
 summary

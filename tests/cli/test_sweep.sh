@@ -105,4 +105,15 @@ elif [ $prc -ne 69 ]; then
     fail "plot: exit $prc: $(head -c 600 err.txt)"
 fi
 
+# ---- settings through the tables ------------------------------------------------------------
+expect 0 "sweep --set" -- "$PW" sweep "$MODEL" --speeds 40:40:1 --polygon 8:0.04 $FAST \
+    --set solver.rtol=2e-6 -o set.csv --quiet
+expect 0 "sweep --rtol" -- "$PW" sweep "$MODEL" --speeds 40:40:1 --polygon 8:0.04 $FAST \
+    --rtol 2e-6 -o alias.csv --quiet
+same_file set.csv alias.csv "--set solver.rtol = --rtol"
+contains set.csv.yaml "^solver.rtol: 2e-06$" "sweep sidecar line"
+lacks set.csv.yaml "^speed.v:" "no constant speed in a sweep's sidecar"
+expect 64 "sweep unknown key" -- "$PW" sweep "$MODEL" --speeds 40:40:1 --set contact.modle=linear
+contains err.txt "did you mean 'contact.model'" "sweep suggestion"
+
 summary
