@@ -474,8 +474,9 @@ static pw_status eval(pw_sim *s, double t, const double *y, double *ydot, int re
         double theta = dist / wh->R0 + beta;
         double theta_rate = V / wh->R0 + betad;
         double drw = 0.0; /* d r_w / d theta */
-        double rw =
-            wh->prof_n ? pw_spline_eval_d_(wh->prof_y, wh->prof_m, wh->prof_n, theta, &drw) : 0.0;
+        double rw = wh->prof_n
+                        ? pw_periodic_spline_eval_d(wh->prof_y, wh->prof_m, wh->prof_n, theta, &drw)
+                        : 0.0;
         double zr = 0.0, dzr = 0.0;             /* rail level and d z_r / d pos */
         double yr = 0.0, dyr = 0.0, d2yr = 0.0; /* alignment y_r, y_r', y_r'' (ramped) */
         if (s->track) {
@@ -1268,7 +1269,10 @@ pw_status pw_sim_set_wheel_profile(pw_sim *s, size_t wheel, const double *r, siz
     }
     sim_wheel *wh = &s->wheels[wheel];
     memcpy(wh->prof_y, r, n * sizeof *r);
-    pw_spline_periodic_(wh->prof_y, n, 2.0 * PW_PI / (double)n, wh->prof_m, s->spline_scratch);
+    pw_status st = pw_periodic_spline_fit(s->ctx, wh->prof_y, n, wh->prof_m, s->spline_scratch);
+    if (st != PW_OK) {
+        return st;
+    }
     wh->prof_n = n;
     return PW_OK;
 }

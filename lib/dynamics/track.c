@@ -28,8 +28,8 @@
  * rounding, and the committed sample data and tests were made from the direct sum). Alignment
  * and cross-level: one real inverse FFT each (pw_irfft of lib/signal: FFTW stays in
  * lib/signal). The simulation interpolates the grids with the periodic cubic spline of
- * profile.c, and takes the first and second derivatives of the alignment spline for the rail
- * direction and curvature in the creepages (sim.c).
+ * lib/signal (pw_periodic_spline_*), and takes the first and second derivatives of the alignment
+ * spline for the rail direction and curvature in the creepages (sim.c).
  */
 #include "dynamics_impl.h"
 
@@ -336,8 +336,11 @@ pw_status pw_track_realise(pw_context *ctx, const pw_sim_config *cfg, unsigned c
         double om = dom * (double)k;
         double amp = sqrt(2.0 * pw_track_psd(component, cfg->track_av, aa, om) * dom);
         double phase = uniform_phase(&state);
+        /* The stream's phase ψ enters as amp cos(Ω s + ψ), as in the vertical direct sum:
+         * in the a cos + b sin convention of pw_irfft that is a = amp cos ψ, b = −amp sin ψ
+         * (the harmonic's phase φ = −ψ; ψ is uniform, so is φ). */
         c[2 * k] = amp * cos(phase);
-        c[2 * k + 1] = amp * sin(phase);
+        c[2 * k + 1] = -(amp * sin(phase));
     }
     st = pw_irfft_once(ctx, n, c, out);
     pw_free(ctx, c);
@@ -359,8 +362,7 @@ static pw_status build(pw_context *ctx, const pw_sim_config *cfg, unsigned comp,
     if (st != PW_OK) {
         return st;
     }
-    pw_spline_periodic_(*y, n, 2.0 * PW_PI / (double)n, *m, scr);
-    return PW_OK;
+    return pw_periodic_spline_fit(ctx, *y, n, *m, scr);
 }
 
 pw_status pw_track_create_(pw_context *ctx, const pw_sim_config *cfg, pw_track_ **out)
@@ -409,29 +411,18 @@ void pw_track_at_(const pw_track_ *t, double pos, pw_track_point_ *p)
     double u = kpos * pos;
     p->z = p->dz = p->cl = p->dcl = p->y = p->dy = p->d2y = 0.0;
     if (t->z) {
-        p->z = pw_spline_eval_d_(t->z, t->zm, t->n, u, &p->dz);
+        p->z = pw_periodic_spline_eval_d(t->z, t->zm, t->n, u, &p->dz);
         p->dz *= kpos;
     }
     if (t->cl) {
-        p->cl = pw_spline_eval_d_(t->cl, t->clm, t->n, u, &p->dcl);
+        p->cl = pw_periodic_spline_eval_d(t->cl, t->clm, t->n, u, &p->dcl);
         p->dcl *= kpos;
     }
     if (t->y) {
-        /* Value and slope of the periodic cubic spline in u, and its curvature (linear in the
-         * knot second derivatives m on each piece); d/ds = kpos d/du. */
-        p->y = pw_spline_eval_d_(t->y, t->ym, t->n, u, &p->dy);
+        /* Value, slope and curvature of the periodic cubic spline in u; d/ds = kpos d/du. */
+        p->y = pw_periodic_spline_eval_d2(t->y, t->ym, t->n, u, &p->dy, &p->d2y);
         p->dy *= kpos;
-        size_t n = t->n;
-        double h = 2.0 * PW_PI / (double)n;
-        double v = u / h;
-        double fl = floor(v);
-        double tt = v - fl;
-        long k = (long)fl % (long)n;
-        if (k < 0) {
-            k += (long)n;
-        }
-        size_t k0 = (size_t)k, k1 = (k0 + 1) % n;
-        p->d2y = ((1.0 - tt) * t->ym[k0] + tt * t->ym[k1]) * kpos * kpos;
+        p->d2y = p->d2y * kpos * kpos;
     }
 }
 

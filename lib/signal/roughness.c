@@ -10,13 +10,15 @@
  * ×10^(±1/20)) with the rms power Σ d_n²/2 of the orders whose wavelength πD/n falls in the
  * band.
  *
- * The transform is a direct DFT on the uniform grid, with cos/sin of the grid angles taken
- * from a table indexed by (k·n mod N): the angles are exact multiples of 2π/N, so a polygon
- * sampled on the grid is recovered to rounding. O(N x orders) is a few ms for N = 3600.
+ * The harmonics come from the periodic-profile core (harmonics.c), in its one convention:
+ * pw_harmonics_direct (the direct DFT on a table of the exact grid angles, indexed by
+ * k·n mod N, so a polygon sampled on the grid is recovered to rounding; O(N x orders), a few ms
+ * for N = 3600, and no FFT plan for a grid size known only per profile), pw_harmonics_rotate
+ * for a grid that does not start at θ = 0, and pw_harmonic_polar for d_n and φ_n. This file
+ * keeps what is particular to measured profiles: closure, uniformity, resampling, levels and
+ * bands.
  */
-#include "pw_internal.h"
-
-#include "polywear/signal.h"
+#include "signal_impl.h"
 
 #include <math.h>
 #include <string.h>
@@ -30,8 +32,8 @@ struct pw_roughness {
     size_t max_input;
     size_t max_grid;
     double *grid;  /* deviation on the uniform grid [m] */
-    double *cos_t; /* cos(2π j / N), j < N */
-    double *sin_t; /* sin(2π j / N) */
+    double *table; /* cos and sin of the grid angles for the direct sum (2 max_grid) */
+    double *a, *b; /* harmonics 0..(max_grid - 1)/2 [m] */
     double *steps; /* scratch for the median step (max_input values) */
 };
 
@@ -78,10 +80,12 @@ pw_status pw_roughness_create(pw_context *ctx, const pw_roughness_config *cfg, s
     r->max_input = max_input;
     r->max_grid = cfg->grid_points ? cfg->grid_points : max_input;
     r->grid = pw_calloc(ctx, r->max_grid, sizeof *r->grid);
-    r->cos_t = pw_calloc(ctx, r->max_grid, sizeof *r->cos_t);
-    r->sin_t = pw_calloc(ctx, r->max_grid, sizeof *r->sin_t);
+    r->table = pw_calloc(ctx, 2 * r->max_grid, sizeof *r->table);
+    /* a and b share one block (b = a + max_grid/2 + 1). */
+    r->a = pw_calloc(ctx, 2 * (r->max_grid / 2 + 1), sizeof *r->a);
+    r->b = r->a ? r->a + r->max_grid / 2 + 1 : NULL;
     r->steps = pw_calloc(ctx, max_input, sizeof *r->steps);
-    if (!r->grid || !r->cos_t || !r->sin_t || !r->steps) {
+    if (!r->grid || !r->table || !r->a || !r->steps) {
         pw_roughness_destroy(r);
         return PW_ENOMEM;
     }
@@ -95,8 +99,8 @@ void pw_roughness_destroy(pw_roughness *r)
         return;
     }
     pw_free(r->ctx, r->grid);
-    pw_free(r->ctx, r->cos_t);
-    pw_free(r->ctx, r->sin_t);
+    pw_free(r->ctx, r->table);
+    pw_free(r->ctx, r->a); /* b lives in the same block */
     pw_free(r->ctx, r->steps);
     pw_free(r->ctx, r);
 }
@@ -242,18 +246,19 @@ pw_status pw_roughness_execute(pw_roughness *r, const double *angle_rad, const d
             r->grid[j] = y0 + w * (y1 - y0);
         }
     }
-    for (size_t j = 0; j < N; j++) {
-        double a = TWO_PI * (double)j / (double)N;
-        r->cos_t[j] = cos(a);
-        r->sin_t[j] = sin(a);
+    /* Mean a_0 and the orders 1..max_order against the grid angle φ = θ − θ0, then turned to
+     * the origin θ = 0. */
+    pw_status st = pw_harmonics_direct(ctx, r->grid, N, max_order, r->table, r->a, r->b);
+    if (st != PW_OK) {
+        return st;
     }
-    double mean = 0, vmin = r->grid[0], vmax = r->grid[0];
+    pw_harmonics_rotate(max_order, theta0, r->a, r->b);
+    const double mean = r->a[0];
+    double vmin = r->grid[0], vmax = r->grid[0];
     for (size_t j = 0; j < N; j++) {
-        mean += r->grid[j];
         vmin = r->grid[j] < vmin ? r->grid[j] : vmin;
         vmax = r->grid[j] > vmax ? r->grid[j] : vmax;
     }
-    mean /= (double)N;
     double ms = 0;
     for (size_t j = 0; j < N; j++) {
         double d = r->grid[j] - mean;
@@ -262,35 +267,12 @@ pw_status pw_roughness_execute(pw_roughness *r, const double *angle_rad, const d
     ms /= (double)N;
     double power = 0;
     for (size_t k = 1; k <= max_order; k++) {
-        /* Coefficients against the grid angle φ = θ − θ0 ... */
-        double ac = 0, bs = 0;
-        size_t idx = 0;
-        for (size_t j = 0; j < N; j++) {
-            ac += r->grid[j] * r->cos_t[idx];
-            bs += r->grid[j] * r->sin_t[idx];
-            idx += k;
-            if (idx >= N) {
-                idx -= N;
-            }
-        }
-        ac *= 2.0 / (double)N;
-        bs *= 2.0 / (double)N;
-        /* ... rotated to the origin θ = 0: with ψ = kθ0, ac cos k(θ−θ0) + bs sin k(θ−θ0) =
-         * (ac cos ψ − bs sin ψ) cos kθ + (ac sin ψ + bs cos ψ) sin kθ. */
-        double a = ac, b = bs;
-        if (theta0 != 0.0) {
-            double psi = (double)k * theta0;
-            double cp = cos(psi), sp = sin(psi);
-            a = ac * cp - bs * sp;
-            b = ac * sp + bs * cp;
-        }
         pw_roughness_order *o = &orders[k - 1];
         o->order = k;
         o->wavelength_m = PW_PI * r->cfg.wheel_diameter_m / (double)k;
-        o->a_m = a;
-        o->b_m = b;
-        o->amplitude_m = sqrt(a * a + b * b);
-        o->phase_rad = atan2(b, a);
+        o->a_m = r->a[k];
+        o->b_m = r->b[k];
+        pw_harmonic_polar(o->a_m, o->b_m, &o->amplitude_m, &o->phase_rad);
         o->level_db = 20.0 * log10(o->amplitude_m / ROUGH_REF_M);
         o->level_rms_db = 20.0 * log10(o->amplitude_m / (sqrt(2.0) * ROUGH_REF_M));
         power += 0.5 * o->amplitude_m * o->amplitude_m;

@@ -113,7 +113,7 @@ static void test_irfft(pw_context *ctx)
                 double th = 2.0 * PI * (double)((k * j) % n) / (double)n;
                 /* The sines of c_0 and the Nyquist term vanish on the grid. */
                 int real_only = k == 0 || (n % 2 == 0 && k == n / 2);
-                d += c[2 * k] * cos(th) - (real_only ? 0.0 : c[2 * k + 1] * sin(th));
+                d += c[2 * k] * cos(th) + (real_only ? 0.0 : c[2 * k + 1] * sin(th));
             }
             err = fmax(err, fabs(x[j] - d));
         }

@@ -4,7 +4,8 @@
  *
  * All inputs are SI (m/s^2, s, Hz, m). Objects follow create / execute / destroy; plans and
  * buffers are made in create, execute never allocates (FFTW style: plan once, execute many).
- * Definitions: docs/signal.md, after DESIGN.md §3.
+ * Definitions: one page per topic under docs/ (psd.md, ride.md, comfort.md, peaks.md,
+ * campbell.md, roughness.md; the harmonic convention and periodic profiles: harmonics.md).
  */
 #ifndef POLYWEAR_SIGNAL_H
 #define POLYWEAR_SIGNAL_H
@@ -108,7 +109,7 @@ pw_status pw_welch(pw_context *ctx, const pw_psd_config *cfg, double fs, const d
                    double *freq_hz, double *pxx, size_t *n_bins);
 
 /* ==== Sperling ride index (owner: ride/comfort/resonance) ================================ */
-/* Sperling's Wertungsziffer Wz per window (docs/ride.md, DESIGN.md §3). For a pure sine of
+/* Sperling's Wertungsziffer Wz per window (docs/ride.md). For a pure sine of
  * peak amplitude a [cm/s^2] at f both aggregations give Wz = (a B(f))^0.3. */
 
 typedef enum { PW_RIDE_VERTICAL, PW_RIDE_LATERAL } pw_ride_direction;
@@ -603,18 +604,161 @@ typedef struct {
 pw_status pw_roughness_bands(pw_context *ctx, const pw_roughness_order *orders, size_t n_orders,
                              pw_roughness_band *bands, size_t max_bands, size_t *n_bands);
 
+/* ==== Periodic profiles: harmonics, smoothing spline, periodic cubic spline =============== */
+/* The one harmonic convention of polywear (docs/units.md "Harmonics", docs/harmonics.md). A
+ * 2π-periodic profile r(θ) (a wheel's radius deviation, a wear depth, a track period mapped to
+ * θ = 2π s / L) is written
+ *   r(θ) = a_0 + Σ_{i>=1} a_i cos(iθ) + b_i sin(iθ) = a_0 + Σ_{i>=1} d_i cos(iθ − φ_i),
+ *   d_i = sqrt(a_i² + b_i²) >= 0 (peak amplitude), φ_i = atan2(b_i, a_i) in [−π, π],
+ *   a_i = d_i cos φ_i, b_i = d_i sin φ_i,
+ * θ [rad] measured from the first grid point; a uniform periodic grid of n points is
+ * θ_k = 2πk/n, k = 0..n−1. A crest of order i lies at θ = φ_i / i. pw_polygon (depth, phase),
+ * pw_roughness_order (a_m, b_m, amplitude_m, phase_rad) and pw_irfft's coefficients (a, b)
+ * all mean exactly these numbers. On a grid of even n the order n/2 has only a cosine
+ * (sin(πk) = 0): its a_{n/2} = (1/n) Σ_k r_k (−1)^k, its b is 0.
+ *
+ * Units: the coefficients carry the unit of r ([m] for a profile); phases [rad]. */
+
+/* d = sqrt(a² + b²) and φ = atan2(b, a) [rad] of the harmonic a cos iθ + b sin iθ, so that it
+ * equals d cos(iθ − φ). d or phi may be NULL. */
+void pw_harmonic_polar(double a, double b, double *d, double *phi);
+
+/* a = d cos φ, b = d sin φ: the inverse of pw_harmonic_polar. */
+void pw_harmonic_rect(double d, double phi, double *a, double *b);
+
+/* r[k] += d cos(order θ_k − phi) at θ_k = 2πk/n for k = 0..n−1 (a direct evaluation, exact
+ * grid angles 2πk/n in double): the synthesis of a polygon from order, depth and phase.
+ *   n     : grid points >= 1 (r holds n values)
+ *   order : harmonic number [1/rev] (integer for a closed profile; any finite value accepted)
+ *   d     : amplitude [unit of r]; phi : phase [rad] */
+void pw_harmonic_add(size_t n, double order, double d, double phi, double *r);
+
+/* Move the angle origin: on entry a[i], b[i] (i = 1..max_order) describe g(ψ) =
+ * Σ a_i cos iψ + b_i sin iψ against ψ = θ − theta0 (a grid that starts at theta0); on return
+ * they describe the same curve against θ: a_i cos iθ + b_i sin iθ. a[0] (the mean) and b[0]
+ * are not touched; theta0 = 0 leaves everything bit for bit as it is.
+ *   theta0 : [rad] finite */
+void pw_harmonics_rotate(size_t max_order, double theta0, double *a, double *b);
+
+/* Harmonics 0..max_order of r[0..n) on the uniform grid by the direct sum (no plan, for grids
+ * whose size is known only at run time, e.g. measured profiles): a_0 = (Σ r_k)/n,
+ * a_i = (2/n) Σ r_k cos(iθ_k), b_i = (2/n) Σ r_k sin(iθ_k) (factor 1/n and b = 0 at i = n/2),
+ * with the cosines and sines taken from a table of the exact grid angles indexed by ik mod n.
+ * O(n max_order); pw_harmonics_forward gives the same numbers to rounding in O(n log n).
+ *   n         : grid points >= 2
+ *   max_order : highest harmonic, <= n/2 (floor)
+ *   work      : scratch of 2n doubles (overwritten with the table)
+ *   a, b      : max_order + 1 values each [unit of r]; b[0] = 0
+ * PW_EINVAL (with a message) for NULL arrays, n < 2 or max_order > n/2. Allocates nothing. */
+pw_status pw_harmonics_direct(pw_context *ctx, const double *r, size_t n, size_t max_order,
+                              double *work, double *a, double *b);
+
+/* The plan-once / execute-many core for one grid size n: forward and inverse transforms
+ * between grid samples and harmonics (FFTW real-to-complex and complex-to-real, planned once
+ * in create with FFTW_ESTIMATE: deterministic, no timing runs), truncation, and the periodic
+ * cubic smoothing spline as a diagonal filter on the harmonics. Execute calls never allocate;
+ * each call overwrites the object's internal buffers, so one object serves one thread at a
+ * time (make one per thread). The FFTW planner is not thread-safe: create and destroy from one
+ * thread at a time. */
+typedef struct pw_harmonics pw_harmonics;
+
+/* Plan transforms of n points.
+ *   n : grid points, 2 <= n <= 2^30
+ * PW_EINVAL for a NULL out or a bad n, PW_ENOMEM, PW_EEXTERNAL if FFTW cannot plan. */
+pw_status pw_harmonics_create(pw_context *ctx, size_t n, pw_harmonics **out);
+
+/* Grid size n of the plan (0 for NULL). */
+size_t pw_harmonics_size(const pw_harmonics *h);
+
+/* Forward: harmonics 0..max_order of r[0..n) (definitions as pw_harmonics_direct).
+ *   max_order : <= n/2; the harmonics above it are not written (truncation)
+ *   a, b      : max_order + 1 values each [unit of r]; b[0] = 0 (and b[n/2] = 0)
+ * PW_EINVAL for NULL arrays or max_order > n/2. Never allocates. */
+pw_status pw_harmonics_forward(pw_harmonics *h, const double *r, size_t max_order, double *a,
+                               double *b);
+
+/* Inverse: r_k = a_0 + Σ_{i=1}^{max_order} a_i cos(iθ_k) + b_i sin(iθ_k), k = 0..n−1. Orders
+ * above max_order are zero (truncation); b[0] and (even n) b[n/2] do not contribute.
+ *   max_order : <= n/2; a and b hold max_order + 1 values [unit of r]
+ * PW_EINVAL for NULL arrays or max_order > n/2. Never allocates. */
+pw_status pw_harmonics_inverse(pw_harmonics *h, const double *a, const double *b, size_t max_order,
+                               double *r);
+
+/* Periodic cubic smoothing spline, then truncation: out[0..n) are the knot values s(θ_k) of the
+ * periodic cubic spline s minimising
+ *   J(s) = (1/n) Σ_k (r_k − s(θ_k))² + (lambda / 2π) ∫_0^{2π} s''(θ)² dθ
+ * (Reinsch 1967; Wahba 1990, §2.1 for the periodic case), with every harmonic above max_order
+ * removed. On the uniform grid J is diagonal in the harmonics: harmonic i of s is that of r
+ * times pw_harmonics_smoothing_gain(n, lambda, i), exactly (derivation: docs/harmonics.md).
+ * lambda = 0 is interpolation (no smoothing: pure truncation). The smoothing spline between the
+ * knots is the periodic cubic spline through out[] (pw_periodic_spline_fit), when max_order is
+ * n/2; after a truncation out[] are the samples of the truncated Fourier series.
+ *   r         : n samples [unit]; out may equal r
+ *   lambda    : smoothing parameter [rad^4], finite, >= 0 (gain 1/2 near order lambda^(-1/4);
+ *               pw_harmonics_smoothing_lambda finds it for a cut-off order). The plain-sum form
+ *               Σ (r_k − s_k)² + μ ∫ s''² dθ of Reinsch is the same problem with
+ *               μ = lambda n / (2π) [rad^3]
+ *   max_order : highest harmonic kept, <= n/2 (n/2: no truncation)
+ * PW_EINVAL (message names the value) for NULL arrays, a bad lambda or max_order > n/2.
+ * Never allocates. */
+pw_status pw_harmonics_smooth(pw_harmonics *h, const double *r, double lambda, size_t max_order,
+                              double *out);
+
+void pw_harmonics_destroy(pw_harmonics *h); /* NULL is a no-op */
+
+/* Exact gain of the periodic cubic smoothing spline of pw_harmonics_smooth on a grid of n points
+ * for harmonic `order` (0..n/2):
+ *   G = 1 / (1 + 48 lambda sin^4(ω/2) / (h^4 (2 + cos ω))),   ω = 2π order / n, h = 2π / n,
+ * the DFT eigenvalues of the second difference (−4 sin²(ω/2)) and of the spline's [1 4 1]
+ * matrix (4 + 2 cos ω). It tends to the continuous 1 / (1 + lambda order^4) when order << n,
+ * is 1 at order 0 and decreases strictly with the order for lambda > 0. Returns NaN for n < 2,
+ * order > n/2 or lambda not finite and >= 0. */
+double pw_harmonics_smoothing_gain(size_t n, double lambda, size_t order);
+
+/* The lambda [rad^4] whose exact gain on a grid of n points is 1/2 at the (real) cut-off order
+ * cutoff_order, 0 < cutoff_order <= n/2 [1/rev]. For a wheel of diameter D [m] a cut-off
+ * wavelength L_c [m] along the tread is the order πD / L_c. PW_EINVAL for NULL, n < 2 or a
+ * cut-off outside (0, n/2]. */
+pw_status pw_harmonics_smoothing_lambda(pw_context *ctx, size_t n, double cutoff_order,
+                                        double *lambda);
+
+/* Periodic cubic interpolating spline on the uniform grid θ_k = 2πk/n: the C² 2π-periodic
+ * piecewise cubic through y[0..n) (de Boor, A Practical Guide to Splines, ch. IV). Stored as
+ * the knot values y and second derivatives m, which solve the cyclic tridiagonal system
+ * m_{k−1} + 4 m_k + m_{k+1} = 6 (y_{k−1} − 2 y_k + y_{k+1}) / h², h = 2π/n.
+ *   y    : n values [unit]
+ *   m    : n second derivatives written [unit/rad^2]
+ *   work : scratch of 2n doubles
+ *   n    : >= 3
+ * PW_EINVAL for NULL arrays or n < 3. Allocates nothing. */
+pw_status pw_periodic_spline_fit(pw_context *ctx, const double *y, size_t n, double *m,
+                                 double *work);
+
+/* Value [unit] of the spline (y, m from pw_periodic_spline_fit) at theta [rad]: any finite
+ * real, |theta / h| < 2^52 (reduced modulo 2π exactly through the grid index, so an angle that
+ * grows with the distance run needs no reduction by the caller). No argument checks: a hot
+ * path of the simulation. */
+double pw_periodic_spline_eval(const double *y, const double *m, size_t n, double theta);
+
+/* The same value, and the slope dr/dθ [unit/rad] in *dy. */
+double pw_periodic_spline_eval_d(const double *y, const double *m, size_t n, double theta,
+                                 double *dy);
+
+/* The same value and slope, and the curvature d²r/dθ² [unit/rad^2] in *d2y (linear in θ on each
+ * piece, continuous across every knot and across 0/2π). */
+double pw_periodic_spline_eval_d2(const double *y, const double *m, size_t n, double theta,
+                                  double *dy, double *d2y);
+
 /* ==== Real inverse FFT: harmonic synthesis (lib/signal/irfft.c) ========================== */
-/* The sum of harmonics on a uniform periodic grid of n points, from one-sided complex
- * coefficients c_k = a_k + i b_k (k = 0..floor(n/2), stored interleaved: c[2k] = a_k,
- * c[2k+1] = b_k):
- *   x_j = sum_{k=0}^{floor(n/2)} Re(c_k exp(2 pi i k j / n))
- *       = sum_k a_k cos(2 pi k j / n) - b_k sin(2 pi k j / n),      j = 0..n-1,
- * so a cosine of amplitude A and phase phi at harmonic k is c_k = A (cos phi + i sin phi).
- * The imaginary parts of c_0 and (even n) c_{n/2} do not contribute (their sines vanish on the
- * grid). No 1/n factor. FFTW's complex-to-real transform planned once (FFTW_ESTIMATE,
- * deterministic), O(n log n); agrees with the direct sum to rounding (tests/dynamics/
- * test_track.c: 1e-12 of the amplitude sum). The planner is not thread-safe: create plans from
- * one thread at a time (execute may then run in parallel on different objects). */
+/* The sum of harmonics on a uniform periodic grid of n points, the convention above, from
+ * coefficients stored interleaved c[2k] = a_k, c[2k+1] = b_k (k = 0..floor(n/2)):
+ *   x_j = a_0 + sum_{k=1}^{floor(n/2)} a_k cos(2 pi k j / n) + b_k sin(2 pi k j / n),
+ * so a harmonic d cos(k θ − φ) is (a_k, b_k) = (d cos φ, d sin φ) (pw_harmonic_rect). b_0 and
+ * (even n) b_{n/2} do not contribute. No 1/n factor. A thin layout adapter over
+ * pw_harmonics_inverse (same FFTW plan, same numbers); agrees with the direct sum to rounding
+ * (tests/dynamics/test_track.c: 1e-12 of the amplitude sum). The planner is not thread-safe:
+ * create plans from one thread at a time (execute may then run in parallel on different
+ * objects). */
 typedef struct pw_irfft pw_irfft;
 
 /* Plan a synthesis of n points, 2 <= n <= 2^30. PW_EINVAL for a bad n, PW_ENOMEM,
