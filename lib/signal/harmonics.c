@@ -27,11 +27,13 @@
  * circulant, so the DFT diagonalises the normal equations: harmonic i of s is that of r times
  *   G_i = 1 / (1 + (6λ/h⁴) (4 sin²(ω/2))² / (4 + 2 cos ω)),  ω = 2πi/n
  *       = 1 / (1 + 48 λ sin⁴(ω/2) / (h⁴ (2 + cos ω))).
- * This exact discrete gain is implemented rather than the continuous limit 1/(1 + λ i⁴): the
- * two differ by a few per cent of the attenuation near the cut-off once the cut-off order is a
- * tenth of n (docs/harmonics.md gives the numbers), and only the exact one is the minimiser the
- * spline literature and an independent least-squares solution define (tests/reference/
- * gen_smoothing_spline.py solves it on the B-spline basis).
+ * This exact discrete gain is implemented rather than the continuous limit 1/(1 + λ i⁴): only
+ * the exact one is the minimiser that the spline literature and an independent least-squares
+ * solution define (tests/reference/gen_smoothing_spline.py solves it on the B-spline basis),
+ * and only with it is the curve between the knots the periodic cubic spline through the
+ * filtered values. The two agree closely far below the grid's resolution (n = 2048, cut-off
+ * 100: 0.05884 against 0.05882 at twice the cut-off) and part near it (the exact gain is about
+ * twice the continuous one at the Nyquist order; docs/harmonics.md has the table).
  */
 #include "signal_impl.h"
 
