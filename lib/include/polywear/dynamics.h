@@ -37,9 +37,9 @@ extern "C" {
 /* ==== Wheel profiles ===================================================================== */
 
 /* One harmonic of a polygonal wheel: r(theta) += depth cos(order theta - phase). For a pure
- * order the polygonal wear depth (max - min)/2 equals `depth`; the phase convention is that of
- * pw_roughness_order (d_n cos(n theta - phi_n)), so a profile analysed with pw_roughness gives
- * back order, depth and phase. */
+ * order the polygonal wear depth (max - min)/2 equals `depth`; (depth, phase) are the (d_i,
+ * phi_i) of the one harmonic convention (signal.h, "Periodic profiles"), so a profile analysed
+ * with pw_roughness or pw_harmonics_forward gives back order, depth and phase. */
 typedef struct {
     double order; /* n [1/rev], integer >= 1 for a closed wheel (non-integers are rejected) */
     double depth; /* [m] >= 0, harmonic (peak) amplitude */
@@ -47,7 +47,8 @@ typedef struct {
 } pw_polygon;
 
 /* Radius deviation [m] on the uniform grid theta_k = 2 pi k / n_points (k = 0..n_points-1)
- * of the sum of n_terms harmonics (n_terms 0: a round wheel, all zeros). n_points >= 8 and
+ * of the sum of n_terms harmonics (n_terms 0: a round wheel, all zeros), term by term through
+ * pw_harmonic_add. n_points >= 8 and
  * above twice the highest order. PW_EINVAL for a bad term (the index is named). */
 pw_status pw_polygon_profile(pw_context *ctx, const pw_polygon *terms, size_t n_terms,
                              size_t n_points, double *radius_dev);

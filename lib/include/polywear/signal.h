@@ -656,7 +656,8 @@ pw_status pw_harmonics_direct(pw_context *ctx, const double *r, size_t n, size_t
 /* The plan-once / execute-many core for one grid size n: forward and inverse transforms
  * between grid samples and harmonics (FFTW real-to-complex and complex-to-real, planned once
  * in create with FFTW_ESTIMATE: deterministic, no timing runs), truncation, and the periodic
- * cubic smoothing spline as a diagonal filter on the harmonics. Execute calls never allocate;
+ * cubic smoothing spline as a diagonal filter on the harmonics. A NULL plan given to an execute
+ * call returns PW_EINVAL (no context to record a message in). Execute calls never allocate;
  * each call overwrites the object's internal buffers, so one object serves one thread at a
  * time (make one per thread). The FFTW planner is not thread-safe: create and destroy from one
  * thread at a time. */
