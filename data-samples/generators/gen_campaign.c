@@ -3,9 +3,9 @@
  * (`--bench-mb`, tests/bench/run_ingest_bench.sh, docs/benchmarks.md): a fast modal stand-in
  * (~1 GiB in seconds) with the columns of the sample campaign.
  *
- * It is NOT the source of data-samples/campaign/ any more: the sample campaign is simulated
- * with the vehicle model by `polywear synth data-samples/synth/metro-3runs.yaml` (issue 3).
- * The OUTDIR mode still writes the former modal stand-in campaign (three 90 s runs) for
+ * It does not make data-samples/campaign/: the sample campaign is simulated with the vehicle
+ * model by `polywear synth data-samples/synth/metro-3runs.yaml`. The OUTDIR mode writes a
+ * modal stand-in campaign (three 90 s runs) for
  * comparisons and for the benchmark's small-file case; nothing committed is made by it.
  *
  * The "vehicle" is a superposition of damped modal responses: each mode k is a single-degree-
@@ -46,7 +46,7 @@
 #include <string.h>
 
 #define FS_HZ            500.0             /* sample rate [Hz] */
-#define WHEEL_DIAMETER_M 0.73              /* nominal wheel diameter D [m] (DESIGN.md section 4) */
+#define WHEEL_DIAMETER_M 0.73              /* nominal wheel diameter D [m] (docs/design.md §7) */
 #define TRIP_DURATION_S  90.0              /* one station-to-station trip [s] */
 #define CRUISE_KMH       85.0              /* cruise speed [km/h] */
 #define G0               9.80665           /* standard gravity [m/s^2] (CGPM 1901) */

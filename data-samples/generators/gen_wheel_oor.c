@@ -19,7 +19,7 @@
 #include <string.h>
 
 #define PI               3.14159265358979323846
-#define WHEEL_DIAMETER_M 0.73 /* the linear-motor metro of DESIGN.md §4 */
+#define WHEEL_DIAMETER_M 0.73 /* the linear-motor metro of docs/design.md §7 */
 #define MAX_ROUGH_ORDER  150
 
 typedef struct {

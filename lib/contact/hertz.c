@@ -1,5 +1,5 @@
 /*
- * hertz.c — Hertz contact of two elastic bodies of the same material (DESIGN.md §5).
+ * hertz.c — Hertz contact of two elastic bodies of the same material (docs/contact.md).
  *
  * Johnson, Contact Mechanics (1985), §3.5 (eq. 3.58-3.60, semi-axes along x and y, gap
  * A x^2 + B y^2 with A <= B putting the major axis a_maj along x):

@@ -22,7 +22,7 @@
  * cos g)); the force N n is then the gradient of the contact potential (2/5) C_H delta^(5/2),
  * so the undamped model conserves energy.
  *
- * Creepages (DESIGN.md §5, Kalker's definition: slip velocity of the wheel relative to the
+ * Creepages (docs/dynamics.md, docs/design.md §8; Kalker's definition: slip velocity of the wheel relative to the
  * rail over V, in the contact plane), with Omega = V/R0 + beta' (beta the spin perturbation
  * when the wheelset has a pitch DOF) and the contact-point velocity v_c, angular velocity
  * w_c and yaw psi from the rows:

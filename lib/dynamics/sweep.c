@@ -3,14 +3,14 @@
  * frictional power and normal-force extremes as functions of speed (the resonance-speed
  * curves of Fu, Bruni & Luo, "Study on wheel polygonization of a metro vehicle based on
  * polygonal wear simulation": ride index peaking near 40 km/h for 8th/9th-order wheels where
- * f = nV/(pi D) meets the linear-motor bounce mode, DESIGN.md §4 and §6).
+ * f = nV/(pi D) meets the linear-motor bounce mode, docs/design.md §7).
  *
  * Per speed V: one pw_sim (created up front: a simulation's speed is fixed at creation) is
  * restarted from static equilibrium and run for settle_s + measure_s. Samples before settle_s
  * are discarded (start ramp of the out-of-roundness and the decay of the transients). Over
  * the measurement time:
  *  - Sperling Wz per sensor (pw_sperling streaming, one window = the whole measurement time,
- *    DESIGN.md §3 definitions). The sensors are sampled at 1/dt_out (10 kHz by default): the
+ *    definitions of docs/ride.md). The sensors are sampled at 1/dt_out (10 kHz by default): the
  *    rms method integrates B(f)^2 G(f) over the band only, so no decimation is needed; the
  *    FFT of a 2 s window at 10 kHz is 20000 points.
  *  - Means and rms over the whole wheel revolutions T_rev = 2 pi R0 / V of the reference wheel

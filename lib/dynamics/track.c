@@ -158,10 +158,10 @@ static unsigned long long splitmix64(unsigned long long *state)
     return z ^ (z >> 31);
 }
 
-/* First state of a component's phase stream: the seed for the vertical one (unchanged from the
- * first version), else one splitmix64 output of the seed offset by the component. The streams
- * are then 2^64-periodic walks from unrelated starts: two of them overlap within the <= 2^22
- * draws of a track with probability ~ 2^-40. */
+/* First state of a component's phase stream: the seed itself for the vertical one (so the vertical
+ * realisation does not depend on the other components), else one splitmix64 output of the seed
+ * offset by the component. The streams are then 2^64-periodic walks from unrelated starts: two of
+ * them overlap within the <= 2^22 draws of a track with probability ~ 2^-40. */
 static unsigned long long stream_start(unsigned long long seed, unsigned component)
 {
     if (component == PW_TRACK_VERTICAL) {

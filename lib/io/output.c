@@ -11,7 +11,7 @@
  * rolls back what it already renamed when a later rename fails (the old content is kept as a
  * hard link until the group is through). An abort of the group, or of any member, removes every
  * temporary and leaves every target as it was. Stdout and non-regular targets cannot be
- * deferred: they are written in place as before.
+ * deferred: they are written in place.
  */
 #define _POSIX_C_SOURCE 200809L
 #define _XOPEN_SOURCE   700 /* realpath */

@@ -1,7 +1,7 @@
 /*
  * campbell.c — Campbell diagram (STFT spectra binned by speed) and order spectrum (signal
  * resampled to uniform wheel rotation angle), for spotting wheel-order excitation
- * f = n·V/(π·D) against fixed-frequency vehicle modes (DESIGN.md §3).
+ * f = n·V/(π·D) against fixed-frequency vehicle modes (docs/campbell.md).
  *
  * STFT segments use the Welch density scaling of scipy.signal.welch (per-segment mean
  * removal, |X|²/(fs Σw²), one-sided with DC and even-length Nyquist not doubled), so a map

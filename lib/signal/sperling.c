@@ -5,7 +5,7 @@
  * Glasers Annalen 80 (1956) 314-320; the rational weighting B(f) is the usual closed-form fit
  * (e.g. Garg & Dukkipati, "Dynamics of Railway Vehicle Systems", 1984, §12), the table form is
  * Sperling's F(f) with B = 0.896^(10/3) (F/f)^(1/3) so that Wz = 0.896 (a^3 F / f)^(1/10).
- * Definitions as in DESIGN.md §3 and docs/ride.md.
+ * Definitions: docs/ride.md.
  *
  * Per window of N samples and per channel:
  *   1. the window mean is removed and a periodic Hann window w applied (leakage of a sine off

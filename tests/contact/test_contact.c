@@ -630,8 +630,8 @@ static void test_fastsim(void)
     pw_context_destroy(ctx);
 }
 
-/* Direct transcription of FASTSIM's strip march (the pre-optimisation lib/contact/fastsim.c,
- * one strip and one element at a time, positions computed per element) used as an
+/* Direct transcription of FASTSIM's strip march (one strip and one element at a time,
+ * positions computed per element) used as an
  * independent oracle for the optimised solver: the two must agree to rounding. Fills the
  * same field layout (x, y, px, py, slip) and returns fx, fy, mz, adhesion fraction. */
 static void fastsim_reference(const pw_contact_patch *p, const pw_creepage *cr, size_t nx,

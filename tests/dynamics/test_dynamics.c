@@ -1894,7 +1894,7 @@ static void test_speed_profile_start(pw_context *ctx)
     pw_model_destroy(m);
 }
 
-/* Departure at a whole second (issue 3 robustness): a station profile whose motion starts at
+/* Departure at a whole second (the creep-speed floor's weight, docs/dynamics.md): a station profile whose motion starts at
  * t = 2 s, the profile ramp ending at the same instant, lateral (alignment) irregularity on,
  * advanced in 1 s chunks as synth does, so the integrator restarts exactly where V = 0. At
  * standstill there is no creep and the wheelsets move laterally with the faded-in alignment
@@ -2002,7 +2002,7 @@ static void test_departure_whole_second(pw_context *ctx)
     PW_CHECK(st2 == PW_OK, "one-call run: status %d", (int)st2);
     PW_CHECK(c1->n == 1321 && c2->n == c1->n, "samples %zu %zu", c1->n, c2->n);
 
-    /* Independent reference, on the one-call run (which also ran before the fix): Polach on
+    /* Independent reference, on the one-call run (which also runs without the V/floor weight): Polach on
      * the recorded patch and creepages (the model file's E = 2.1e11 Pa, nu = 0.28,
      * mu = 0.3), times min(V / floor, 1). */
     const double E = 2.1e11, nu = 0.28, mu = 0.3;

@@ -9,7 +9,7 @@
  *     DFT of the realisation = sqrt(2 S dOmega);
  *   - the three components uncorrelated (normalised cross-covariance within 4 sigma of its
  *     random-phase distribution, which is narrow enough that equal phases would fail);
- *   - the vertical realisation bit for bit that of the first version (a copy of its direct sum);
+ *   - the vertical realisation bit for bit the direct cosine sum (a copy of it here);
  *   - the single-harmonic validation input, names, errors;
  *   - in the simulation: the rails at z_v +- b_c theta_c (cross-level antisymmetric), rail_y,
  *     a wheelset with a lateral DOF following a long sinusoidal alignment quasi-statically, and
@@ -43,7 +43,7 @@ static double s_cross(double av, double om)
            ((om * om + orr * orr) * (om * om + oc * oc) * (om * om + os * os));
 }
 
-/* ---- a copy of the first version's vertical generator (the reference of bit identity) ---- */
+/* ---- a copy of the direct-sum vertical generator (the reference of bit identity) ---- */
 
 static unsigned long long ref_splitmix64(unsigned long long *state)
 {
@@ -257,7 +257,7 @@ static void test_realisations(pw_context *ctx)
     check_component(ctx, &cfg, PW_TRACK_ALIGNMENT, "alignment", a, n);
     check_component(ctx, &cfg, PW_TRACK_CROSS_LEVEL, "cross-level", c, n);
 
-    /* Bit identity of the vertical component with the first version's direct sum. */
+    /* Bit identity of the vertical component with the direct cosine sum. */
     ref_vertical(cfg.track_av, cfg.track_length_m, cfg.track_lambda_min_m, cfg.track_lambda_max_m,
                  cfg.track_seed, n, r);
     PW_CHECK(memcmp(v, r, n * sizeof *v) == 0, "vertical realisation bit-identical");

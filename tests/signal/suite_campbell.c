@@ -244,7 +244,7 @@ static void test_constant_speed_equals_welch(void)
 static void test_thresholds_and_errors(void)
 {
     pw_context *ctx = pw_context_create();
-    /* DESIGN.md: 4th order at 85 km/h on D = 0.73 m ↔ 41 Hz. */
+    /* The paper's case (docs/design.md §7): 4th order at 85 km/h on D = 0.73 m ↔ 41 Hz. */
     PW_CHECK_TOL(pw_order_frequency(4, 85 / 3.6, 0.73), 4 * 85 / 3.6 / (PI * 0.73), 1e-15, 0,
                  "order frequency");
     PW_CHECK_TOL(pw_order_frequency(4, 85 / 3.6, 0.73), 41.18, 0, 0.01, "41 Hz");

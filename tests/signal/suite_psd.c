@@ -18,7 +18,7 @@
 
 int suite_psd(void);
 
-/* Agreement target of DESIGN.md §3: |dP| <= RTOL |P| + ATOL_REL max P. */
+/* Agreement target of docs/psd.md: |dP| <= RTOL |P| + ATOL_REL max P. */
 #define RTOL     1e-12
 #define ATOL_REL 1e-14
 

@@ -55,7 +55,7 @@ static double wz_of(pw_context *ctx, pw_sperling_weighting w, pw_sperling_method
     return wz;
 }
 
-/* Reference B values computed independently (Python/numpy, the formulas of DESIGN.md §3). */
+/* Reference B values computed independently (Python/numpy, the formulas of docs/ride.md). */
 static void check_weights(void)
 {
     static const struct {

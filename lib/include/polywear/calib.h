@@ -1,14 +1,14 @@
 /*
  * polywear/calib.h — calibration of a vehicle model's stiffnesses and masses against measured
- * modal peaks, with NLopt (layer 2 of shared/DESIGN.md).
+ * modal peaks, with NLopt (layer 2, docs/design.md §1).
  *
  * A calibration problem (YAML, schema in docs/calibration.md) names a model file, the model
  * parameters to vary (by path, `*` wildcards tie several paths to one factor) with bounds and
  * linear or log scaling, and targets: measured frequencies listed directly or read from a
  * `polywear peaks` CSV, each associated with a model mode by label ("motor_1.bounce",
  * "bogie_frame_1.bounce:anti-phase") or automatically from the measuring channel's body and
- * direction. The optimiser works on dimensionless factors of the nominal values (STYLE.md
- * rule 11): x = ln(p/p0) (log scaling) or x = p/p0 (linear).
+ * direction. The optimiser works on dimensionless factors of the nominal values
+ * (docs/design.md §3): x = ln(p/p0) (log scaling) or x = p/p0 (linear).
  *
  * Objective: J = sum_t w_t (r_t^2 + d q_t^2) / sum_t w_t with r_t = (f_t,model - f_t)/f_t, so
  * sqrt(J) is the weighted rms relative frequency error; q_t = (zeta_model - zeta_t)/zeta_t

@@ -7,8 +7,8 @@
  * dimensionless (xi longitudinal, eta lateral); spin phi is in 1/m. Forces and the spin moment
  * are those acting on the wheel, in Kalker's sign convention: in the linear limit
  * Fx = -G c^2 C11 xi, Fy = -G c^2 C22 eta - G c^3 C23 phi, with c = sqrt(a b).
- * Everything is SI. Definitions, validation and measured accuracy: docs/contact.md (after
- * DESIGN.md §5).
+ * Everything is SI. Definitions, validation and measured accuracy: docs/contact.md (summary:
+ * docs/design.md §8).
  */
 #ifndef POLYWEAR_CONTACT_H
 #define POLYWEAR_CONTACT_H

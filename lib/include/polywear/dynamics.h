@@ -8,7 +8,7 @@
  * (N = 0 for delta <= 0), penetration delta = delta_0 - z_c + r(theta_c) (delta_0 the static
  * approach, z_c the upward displacement of the contact point from the rigid and flexible
  * coordinates, r the local radius deviation of the wheel at the contact angle theta_c), and
- * tangential forces from the creepages of DESIGN.md §5 through FASTSIM, Polach or linear
+ * tangential forces from the creepages of docs/dynamics.md through FASTSIM, Polach or linear
  * Kalker on the Hertz patch of the current N. Coordinates are deviations from the static
  * equilibrium of pw_model_assemble (round wheels at rest: nothing moves). SUNDIALS ARKODE
  * (explicit adaptive Runge–Kutta, default) or CVODE (BDF with a dense Newton solver) do the
@@ -344,11 +344,10 @@ size_t pw_track_grid_points(const pw_sim_config *cfg);
  * Spectral representation (Shinozuka & Jan 1972): harmonics Omega_k = 2 pi k / L with
  * lambda_min <= 2 pi / Omega_k <= lambda_max, amplitude sqrt(2 S(Omega_k) dOmega),
  * dOmega = 2 pi / L, independent uniform phases from a splitmix64 stream per component (the
- * vertical stream is the seed itself, as before this API existed; the others are derived
- * from it), so the variance over one period is sum S(Omega_k) dOmega. The vertical component
- * is a direct sum (its values are those of earlier versions bit for bit), alignment and
- * cross-level use pw_irfft. n >= 2 k_max + 2 (16 <= n <= 2^22). PW_EINVAL names a bad
- * field; PW_ENOMEM. */
+ * vertical stream is the seed itself; the others are derived from it), so the variance over
+ * one period is sum S(Omega_k) dOmega. The vertical component is a direct sum (bit for bit
+ * the same whether or not the other components are on), alignment and cross-level use
+ * pw_irfft. n >= 2 k_max + 2 (16 <= n <= 2^22). PW_EINVAL names a bad field; PW_ENOMEM. */
 pw_status pw_track_realise(pw_context *ctx, const pw_sim_config *cfg, unsigned component, size_t n,
                            double *out);
 
