@@ -10,13 +10,14 @@
  * x_k = Σ_i X_i exp(+2πi ik/n) over the Hermitian full spectrum (FFTW manual, "What FFTW
  * Really Computes"). Hence a_i = 2 Re X_i / n, b_i = −2 Im X_i / n (0 < i < n/2), a_0 = X_0/n,
  * a_{n/2} = X_{n/2}/n; and the inverse feeds X_0 = a_0, X_i = (a_i − i b_i)/2, X_{n/2} = a_{n/2}.
- * The inverse keeps the exact input values of the older pw_irfft (0.5·a, ∓0.5·b, the same plan
- * on fftw_malloc'd buffers), so the track realisations made through it keep their bits.
+ * The inverse feeds the c2r exactly a_0, 0.5·a_i, −0.5·b_i (+0 for a zero b) on fftw_malloc'd
+ * buffers: the track realisations made through pw_irfft, and the committed sample campaign
+ * made from them, are reproduced bit for bit.
  *
  * Direct sum (pw_harmonics_direct): the roughness analysis of measured profiles, whose size is
  * known only when the file is read, uses no plan; its arithmetic (a table of cos/sin of the
  * exact grid angles indexed by ik mod n, sums in grid order, scaling by 2/n) is the one the
- * roughness numbers were always made with, so they stay bit for bit.
+ * roughness tables are reproduced with byte for byte; it is kept fixed for that reason.
  *
  * Smoothing spline (Reinsch 1967, "Smoothing by spline functions", Numer. Math. 10; Wahba 1990,
  * "Spline Models for Observational Data", §2.1, for the periodic case): the minimiser over
@@ -54,8 +55,8 @@ struct pw_harmonics {
 
 void pw_harmonic_polar(double a, double b, double *d, double *phi)
 {
-    /* sqrt(a² + b²) rather than hypot: the form the roughness amplitudes were always computed
-     * with (same bits); profiles are far from overflow. */
+    /* sqrt(a² + b²) rather than hypot: the fixed arithmetic of the roughness tables (reproduced
+     * byte for byte); profiles are far from overflow. */
     if (d) {
         *d = sqrt(a * a + b * b);
     }
@@ -76,8 +77,9 @@ void pw_harmonic_rect(double d, double phi, double *a, double *b)
 
 void pw_harmonic_add(size_t n, double order, double d, double phi, double *r)
 {
-    /* The grid angle and the argument as pw_polygon_profile always formed them: the wheel
-     * profiles of the simulations (and the committed sample campaign) keep their bits. */
+    /* The grid angle 2πk/n and the argument order·θ − φ in exactly this form: the wheel
+     * profiles of the simulations, and so the committed sample campaign, are reproduced bit
+     * for bit. */
     for (size_t k = 0; k < n; k++) {
         double th = 2.0 * PW_PI * (double)k / (double)n;
         r[k] += d * cos(order * th - phi);
@@ -269,7 +271,8 @@ void pw_harmonics_inverse_strided_(pw_harmonics *h, const double *a, const doubl
         int real_only = i == 0 || 2 * i == n;
         double ai = a[i * stride], bi = b[i * stride];
         h->spec[i][0] = real_only ? ai : 0.5 * ai;
-        /* 0 − x rather than −x: a zero b gives +0, as the c2r input always had. */
+        /* 0 − x rather than −x: a zero b gives +0 in the c2r input (a −0 could flip the sign of
+         * an exactly zero output sample). */
         h->spec[i][1] = real_only ? 0.0 : 0.0 - 0.5 * bi;
     }
     fftw_execute(h->backward);

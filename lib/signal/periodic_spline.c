@@ -11,8 +11,8 @@
  * correction for the two corner entries (Press et al., Numerical Recipes, §2.7 "cyclic
  * tridiagonal systems"). The matrix is strictly diagonally dominant, so no pivoting is needed.
  * The closed curve is C² across 0/2π by construction, so an integrator sees a smooth
- * excitation. The arithmetic is that of the simulation's own spline before it moved here, so
- * simulated outputs keep their bits.
+ * excitation. The arithmetic is fixed: every simulated output, and the committed sample
+ * campaign, depend on it bit for bit.
  */
 #include "signal_impl.h"
 
