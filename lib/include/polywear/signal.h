@@ -575,8 +575,9 @@ typedef struct {
 typedef struct pw_roughness pw_roughness;
 
 /* Make an analyser for profiles of at most max_input points (>= 8). Buffers for the grid
- * (grid_points, or max_input when grid_points is 0) are made here. The transform is a direct
- * DFT on a table of exact grid angles: O(grid x orders), no FFT plan per size. */
+ * (grid_points, or max_input when grid_points is 0) are made here. The transform is the direct
+ * DFT of the periodic-profile core on a table of exact grid angles (pw_harmonics_direct,
+ * pw_harmonics_rotate, pw_harmonic_polar): O(grid x orders), no FFT plan per size. */
 pw_status pw_roughness_create(pw_context *ctx, const pw_roughness_config *cfg, size_t max_input,
                               pw_roughness **out);
 /* Analyse one profile: angle_rad[0..n) strictly increasing, spanning one revolution (either
