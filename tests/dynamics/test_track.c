@@ -9,7 +9,7 @@
  *     DFT of the realisation = sqrt(2 S dOmega);
  *   - the three components uncorrelated (normalised cross-covariance within 4 sigma of its
  *     random-phase distribution, which is narrow enough that equal phases would fail);
- *   - the vertical realisation bit for bit that of the first version (a copy of its direct sum);
+ *   - the vertical realisation bit for bit the direct cosine sum (a copy of it here);
  *   - the single-harmonic validation input, names, errors;
  *   - in the simulation: the rails at z_v +- b_c theta_c (cross-level antisymmetric), rail_y,
  *     a wheelset with a lateral DOF following a long sinusoidal alignment quasi-statically, and
@@ -54,7 +54,7 @@ static double s_cross(double av, double om)
            ((om * om + orr * orr) * (om * om + oc * oc) * (om * om + os * os));
 }
 
-/* ---- a copy of the first version's vertical generator (the reference of bit identity) ---- */
+/* ---- a copy of the direct-sum vertical generator (the reference of bit identity) ---- */
 
 static unsigned long long ref_splitmix64(unsigned long long *state)
 {
@@ -124,7 +124,7 @@ static void test_irfft(pw_context *ctx)
                 double th = 2.0 * PI * (double)((k * j) % n) / (double)n;
                 /* The sines of c_0 and the Nyquist term vanish on the grid. */
                 int real_only = k == 0 || (n % 2 == 0 && k == n / 2);
-                d += c[2 * k] * cos(th) - (real_only ? 0.0 : c[2 * k + 1] * sin(th));
+                d += c[2 * k] * cos(th) + (real_only ? 0.0 : c[2 * k + 1] * sin(th));
             }
             err = fmax(err, fabs(x[j] - d));
         }
@@ -268,7 +268,7 @@ static void test_realisations(pw_context *ctx)
     check_component(ctx, &cfg, PW_TRACK_ALIGNMENT, "alignment", a, n);
     check_component(ctx, &cfg, PW_TRACK_CROSS_LEVEL, "cross-level", c, n);
 
-    /* Bit identity of the vertical component with the first version's direct sum. */
+    /* Bit identity of the vertical component with the direct cosine sum. */
     ref_vertical(cfg.track.av, cfg.track.length_m, cfg.track.lambda_min_m, cfg.track.lambda_max_m,
                  cfg.track.seed, n, r);
     PW_CHECK(memcmp(v, r, n * sizeof *v) == 0, "vertical realisation bit-identical");

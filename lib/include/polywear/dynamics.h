@@ -8,7 +8,7 @@
  * (N = 0 for delta <= 0), penetration delta = delta_0 - z_c + r(theta_c) (delta_0 the static
  * approach, z_c the upward displacement of the contact point from the rigid and flexible
  * coordinates, r the local radius deviation of the wheel at the contact angle theta_c), and
- * tangential forces from the creepages of DESIGN.md §5 through FASTSIM, Polach or linear
+ * tangential forces from the creepages of docs/dynamics.md through FASTSIM, Polach or linear
  * Kalker on the Hertz patch of the current N. Coordinates are deviations from the static
  * equilibrium of pw_model_assemble (round wheels at rest: nothing moves). SUNDIALS ARKODE
  * (explicit adaptive Runge–Kutta, default) or CVODE (BDF with a dense Newton solver) do the
@@ -37,9 +37,9 @@ extern "C" {
 /* ==== Wheel profiles ===================================================================== */
 
 /* One harmonic of a polygonal wheel: r(theta) += depth cos(order theta - phase). For a pure
- * order the polygonal wear depth (max - min)/2 equals `depth`; the phase convention is that of
- * pw_roughness_order (d_n cos(n theta - phi_n)), so a profile analysed with pw_roughness gives
- * back order, depth and phase. */
+ * order the polygonal wear depth (max - min)/2 equals `depth`; (depth, phase) are the (d_i,
+ * phi_i) of the one harmonic convention (signal.h, "Periodic profiles"), so a profile analysed
+ * with pw_roughness or pw_harmonics_forward gives back order, depth and phase. */
 typedef struct {
     double order; /* n [1/rev], integer >= 1 for a closed wheel (non-integers are rejected) */
     double depth; /* [m] >= 0, harmonic (peak) amplitude */
@@ -47,7 +47,8 @@ typedef struct {
 } pw_polygon;
 
 /* Radius deviation [m] on the uniform grid theta_k = 2 pi k / n_points (k = 0..n_points-1)
- * of the sum of n_terms harmonics (n_terms 0: a round wheel, all zeros). n_points >= 8 and
+ * of the sum of n_terms harmonics (n_terms 0: a round wheel, all zeros), term by term through
+ * pw_harmonic_add. n_points >= 8 and
  * above twice the highest order. PW_EINVAL for a bad term (the index is named). */
 pw_status pw_polygon_profile(pw_context *ctx, const pw_polygon *terms, size_t n_terms,
                              size_t n_points, double *radius_dev);
@@ -428,11 +429,10 @@ size_t pw_track_grid_points(const pw_sim_track_config *track);
  * Spectral representation (Shinozuka & Jan 1972): harmonics Omega_k = 2 pi k / L with
  * lambda_min <= 2 pi / Omega_k <= lambda_max, amplitude sqrt(2 S(Omega_k) dOmega),
  * dOmega = 2 pi / L, independent uniform phases from a splitmix64 stream per component (the
- * vertical stream is the seed itself, as before this API existed; the others are derived
- * from it), so the variance over one period is sum S(Omega_k) dOmega. The vertical component
- * is a direct sum (its values are those of earlier versions bit for bit), alignment and
- * cross-level use pw_irfft. n >= 2 k_max + 2 (16 <= n <= 2^22). PW_EINVAL names a bad
- * field; PW_ENOMEM. */
+ * vertical stream is the seed itself; the others are derived from it), so the variance over
+ * one period is sum S(Omega_k) dOmega. The vertical component is a direct sum (bit for bit
+ * the same whether or not the other components are on), alignment and cross-level use
+ * pw_irfft. n >= 2 k_max + 2 (16 <= n <= 2^22). PW_EINVAL names a bad field; PW_ENOMEM. */
 pw_status pw_track_realise(pw_context *ctx, const pw_sim_track_config *track, unsigned component,
                            size_t n, double *out);
 
