@@ -1206,6 +1206,10 @@ static pw_status parse_sim(loader *L, const pw_yaml_node *n)
         if (pw_sim_config_set(L->ctx, c, full, text) != PW_OK) {
             char msg[512];
             snprintf(msg, sizeof msg, "%s", pw_context_message(L->ctx));
+            /* The spec's short name is told when it differs from the table key. */
+            if (full == key) {
+                return pw_yaml_fail(L->ctx, PW_ECONFIG, L->doc, v, key, "simulation: %s", msg);
+            }
             return pw_yaml_fail(L->ctx, PW_ECONFIG, L->doc, v, key, "simulation.%s: %s", key, msg);
         }
     }
@@ -1297,8 +1301,10 @@ static pw_status parse_track(loader *L, const pw_yaml_node *n)
         if (pw_sim_config_set(ctx, c, tk[i][1], text) != PW_OK) {
             char msg[512];
             snprintf(msg, sizeof msg, "%s", pw_context_message(ctx));
-            return pw_yaml_fail(ctx, PW_ECONFIG, L->doc, v, tk[i][0], "track.%s: %s", tk[i][0],
-                                msg);
+            return strcmp(tk[i][1] + 6, tk[i][0]) == 0
+                       ? pw_yaml_fail(ctx, PW_ECONFIG, L->doc, v, tk[i][0], "%s", msg)
+                       : pw_yaml_fail(ctx, PW_ECONFIG, L->doc, v, tk[i][0], "track.%s: %s",
+                                      tk[i][0], msg);
         }
     }
     const pw_yaml_node *wl = pw_yaml_get(n, "wavelengths_m");

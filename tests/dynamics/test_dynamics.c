@@ -1879,10 +1879,10 @@ static void test_speed_profile_start(pw_context *ctx)
     pw_model_destroy(m);
 }
 
-/* Departure at a whole second (the creep-speed floor's weight, docs/dynamics.md): a station profile whose motion starts at
- * t = 2 s, the profile ramp ending at the same instant, lateral (alignment) irregularity on,
- * advanced in 1 s chunks as synth does, so the integrator restarts exactly where V = 0. At
- * standstill there is no creep and the wheelsets move laterally with the faded-in alignment
+/* Departure at a whole second (the creep-speed floor's weight, docs/dynamics.md): a station profile
+ * whose motion starts at t = 2 s, the profile ramp ending at the same instant, lateral (alignment)
+ * irregularity on, advanced in 1 s chunks as synth does, so the integrator restarts exactly where V
+ * = 0. At standstill there is no creep and the wheelsets move laterally with the faded-in alignment
  * (about 2 mm/s at t = 2 s); with creep forces that jump to F(slip / floor) at V = 0+ the
  * restarted step failed (ERKStepEvolve ARK_ERR_FAILURE at t = 2 s: a jump of ~9 kN needs
  * h < 1e-11 s). The regularisation F = (V / floor) F(slip / floor) below the floor is checked
@@ -1985,9 +1985,9 @@ static void test_departure_whole_second(pw_context *ctx)
     PW_CHECK(st2 == PW_OK, "one-call run: status %d", (int)st2);
     PW_CHECK(c1->n == 1321 && c2->n == c1->n, "samples %zu %zu", c1->n, c2->n);
 
-    /* Independent reference, on the one-call run (which also runs without the V/floor weight): Polach on
-     * the recorded patch and creepages (the model file's E = 2.1e11 Pa, nu = 0.28,
-     * mu = 0.3), times min(V / floor, 1). */
+    /* Independent reference, on the one-call run (which also runs without the V/floor weight):
+     * Polach on the recorded patch and creepages (the model file's E = 2.1e11 Pa, nu = 0.28, mu =
+     * 0.3), times min(V / floor, 1). */
     const double E = 2.1e11, nu = 0.28, mu = 0.3;
     pw_polach_config pc;
     pw_polach_config_init(&pc);
@@ -2355,6 +2355,31 @@ static void test_synth_errors(pw_context *ctx)
          "speed: {accel_mps2: 0.9, v_max_kmh: 900}\n"
          "channels: [{name: a, sensor: motor_z}]\nruns: [{name: r}]\n",
          3, 37, "v_max_kmh"},
+        /* The simulation block goes through the settings tables: their ranges and names. */
+        {"model: {file: " PW_SOURCE_DIR "/data-samples/models/metro-lim.yaml}\n"
+         "logger: {fs_hz: 500}\n"
+         "simulation: {method: arkode, rtol: 0.5}\n"
+         "speed: {table_s_kmh: [[0, 50], [1, 50]]}\n"
+         "channels: [{name: a, sensor: motor_z}]\nruns: [{name: r}]\n",
+         3, 36, "simulation.rtol: solver.rtol = 0.5: must be in [1e-12, 0.01]"},
+        {"model: {file: " PW_SOURCE_DIR "/data-samples/models/metro-lim.yaml}\n"
+         "logger: {fs_hz: 500}\n"
+         "simulation: {contact: polac}\n"
+         "speed: {table_s_kmh: [[0, 50], [1, 50]]}\n"
+         "channels: [{name: a, sensor: motor_z}]\nruns: [{name: r}]\n",
+         3, 23, "did you mean 'polach'"},
+        {"model: {file: " PW_SOURCE_DIR "/data-samples/models/metro-lim.yaml}\n"
+         "logger: {fs_hz: 500}\n"
+         "simulation: {solver.max_stepp_s: 1e-3}\n"
+         "speed: {table_s_kmh: [[0, 50], [1, 50]]}\n"
+         "channels: [{name: a, sensor: motor_z}]\nruns: [{name: r}]\n",
+         3, 14, "did you mean 'solver.max_step_s'"},
+        {"model: {file: " PW_SOURCE_DIR "/data-samples/models/metro-lim.yaml}\n"
+         "logger: {fs_hz: 500}\n"
+         "track:\n  irregularity: low\n  components: vertical,latral\n"
+         "speed: {table_s_kmh: [[0, 50], [1, 50]]}\n"
+         "channels: [{name: a, sensor: motor_z}]\nruns: [{name: r}]\n",
+         5, 15, "track.components: name 'latral' is not one of"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         PW_CHECK(write_text(spec, cases[i].text), "write");
