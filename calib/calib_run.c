@@ -540,7 +540,8 @@ void pw_calib_set_progress_every(pw_calib *cal, size_t every)
 
 static void report_progress(pw_calib *cal)
 {
-    if (!cal->progress) {
+    /* Once the callback has stopped the run it is not called again. */
+    if (!cal->progress || cal->stop_requested) {
         return;
     }
     pw_calib_progress p = {cal->stage, cal->stage_evals, cal->stage_budget, cal->n_hist,

@@ -72,6 +72,17 @@ static void small_budget(pw_calib *cal, size_t global, size_t local)
 
 /* ---- 1-DOF: analytic optimum, elasticities and SVD ---------------------------------------- */
 
+typedef struct {
+    size_t calls, stop_at;
+} progress_stop;
+
+static pw_status stop_progress(void *user, const pw_calib_progress *p)
+{
+    progress_stop *ps = user;
+    (void)p;
+    return ++ps->calls >= ps->stop_at ? PW_ECONFIG : PW_OK;
+}
+
 static void test_sdof(pw_context *ctx)
 {
     const double k = 1234.5, m = 2.385, f_target = 4.1737;
@@ -104,6 +115,19 @@ static void test_sdof(pw_context *ctx)
     pw_calib_target(cal, 0, &ti);
     PW_CHECK_TOL(ti.f_before_hz, sqrt(k / m) / (2 * PI), 1e-13, 0, "sdof f before");
     PW_CHECK_TOL(ti.f_after_hz, f_target, 1e-7, 0, "sdof f after");
+    /* A progress callback that returns a status stops the run, which returns it with the
+     * best point so far and stopped = 1. */
+    progress_stop ps = {0, 3};
+    pw_calib_set_progress_fn(cal, stop_progress, &ps);
+    pw_calib_set_progress_every(cal, 10);
+    PW_CHECK(pw_calib_run(cal) == PW_ECONFIG && ps.calls == 3, "stopped by progress: %zu calls",
+             ps.calls);
+    PW_CHECK(pw_calib_get_summary(cal)->stopped == 1, "summary stopped");
+    PW_CHECK(pw_calib_get_summary(cal)->evals_global == 30, "stopped after 30 evaluations: %zu",
+             pw_calib_get_summary(cal)->evals_global);
+    pw_calib_set_progress_fn(cal, NULL, NULL);
+    PW_CHECK(pw_calib_run(cal) == PW_OK && pw_calib_get_summary(cal)->stopped == 0,
+             "no callback: runs through");
     pw_calib_destroy(cal);
 
     /* k and m: rank 1, elasticities +-1/2, null vector (1, 1)/sqrt(2) in ln p */

@@ -1344,6 +1344,14 @@ static void test_cvode_vs_arkode(pw_context *ctx)
     pw_model_destroy(m);
 }
 
+/* Stops the run at the fourth sample. */
+static pw_status stop_sample(void *user, const pw_sim_sample *smp)
+{
+    size_t *calls = user;
+    (void)smp;
+    return ++*calls == 4 ? PW_ECONFIG : PW_OK;
+}
+
 static void test_errors(pw_context *ctx)
 {
     pw_model *m = load_model(ctx);
@@ -1380,6 +1388,11 @@ static void test_errors(pw_context *ctx)
     PW_CHECK(strstr(pw_context_message(ctx), "point 5") != NULL, "%s", pw_context_message(ctx));
     PW_CHECK(isnan(pw_sim_static_load(sim, 99)), "NaN out of range");
     /* A callback error stops the run with its status. */
+    size_t calls = 0;
+    pw_sim_set_sample_fn(sim, stop_sample, &calls);
+    PW_CHECK(pw_sim_advance(sim, 0.01) == PW_ECONFIG && calls == 4, "stopped at sample %zu", calls);
+    pw_sim_set_sample_fn(sim, NULL, NULL);
+    PW_CHECK(pw_sim_advance(sim, 0.02) == PW_OK, "no callback: runs");
     pw_sim_destroy(sim);
     pw_sim_destroy(NULL);
     pw_model_destroy(m);
@@ -2188,6 +2201,15 @@ typedef struct {
     double *t, *v, *x; /* x: nv per frame */
 } frames;
 
+static pw_status stop_synth_progress(void *user, double done_s, double total_s)
+{
+    size_t *calls = user;
+    (void)done_s;
+    (void)total_s;
+    ++*calls;
+    return PW_ECONFIG;
+}
+
 static pw_status on_synth_frame(void *user, size_t index, double t, double speed,
                                 const double *values, size_t nv)
 {
@@ -2264,6 +2286,12 @@ static void test_synth(pw_context *ctx)
     PW_CHECK((pw_synth_set_frame_fn(sy, on_synth_frame, &c), pw_synth_run(sy, 1)) == PW_OK &&
                  c.n == nf,
              "run 1");
+    /* The progress callback's status stops the run and is returned. */
+    size_t progress_calls = 0;
+    pw_synth_set_frame_fn(sy, NULL, NULL);
+    pw_synth_set_progress_fn(sy, stop_synth_progress, &progress_calls);
+    PW_CHECK(pw_synth_run(sy, 1) == PW_ECONFIG && progress_calls == 1, "progress stops the run");
+    pw_synth_set_progress_fn(sy, NULL, NULL);
     PW_CHECK(memcmp(a.x, b.x, nf * 3 * sizeof(double)) == 0, "same run, same numbers");
     PW_CHECK(memcmp(a.x, c.x, nf * 3 * sizeof(double)) != 0, "another seed, other numbers");
     double ms[3] = {0, 0, 0}, mean[3] = {0, 0, 0};
