@@ -42,6 +42,38 @@ static const cli_sim_alias aliases[] = {
     {"--rtol", "X", "solver.rtol"},
 };
 
+/* The --help line of a sweep setting, from the sweep's table. */
+static void sweep_help(FILE *f, const char *lead, const char *key)
+{
+    size_t n;
+    const pw_setting *rows = pw_sweep_settings(&n);
+    const pw_setting *row = pw_settings_find(rows, n, key);
+    char help[512];
+    pw_setting_format_help(row, help, sizeof help);
+    fprintf(f, "%-27s%s (%s)\n", lead, help, key);
+}
+
+/* Set a sweep.* key (the sweep's table) or a simulation key (--set, the options). */
+static int sweep_set(cli_sim *sim, pw_sweep_config *cfg, const char *opt, const char *key,
+                     const char *text)
+{
+    if (strncmp(key, "sweep.", 6) != 0) {
+        return cli_sim_set(sim, opt, key, text);
+    }
+    pw_context *ctx = pw_context_create();
+    if (!ctx) {
+        return CLI_EX_SOFTWARE;
+    }
+    size_t n;
+    const pw_setting *rows = pw_sweep_settings(&n);
+    int rc = 0;
+    if (pw_settings_set(ctx, rows, n, cfg, key, text) != PW_OK) {
+        rc = cli_usage_error(CMD, "option %s: %s", opt, pw_context_message(ctx));
+    }
+    pw_context_destroy(ctx);
+    return rc;
+}
+
 static void usage(FILE *f)
 {
     fprintf(f,
@@ -54,16 +86,17 @@ static void usage(FILE *f)
             "  --polygon N:DEPTH_MM[:PHASE_DEG][@WHEEL]  add r += depth cos(N theta - phase)\n"
             "                           to every wheel, or to wheel WHEEL only (0 = wheelset_1\n"
             "                           left, 1 = right, ...); repeatable\n"
-            "  --settle-s S             discarded start [s], >= 0 (default 0.5)\n"
-            "  --duration S             measurement time per speed [s], > 0 (default 2): the\n"
-            "                           Sperling window; means over its whole revolutions\n"
             "  --contact M              creep model in the equations: polach (default),\n"
             "                           fastsim, linear\n"
             "  --output-contact M       model for the recorded powers: fastsim (default,\n"
             "                           20x20), polach, linear, same\n"
             "  --band LO:HI             Sperling band [Hz] (default 0.5:30)\n"
             "  --weighting W            Sperling weighting: rational (default) or table\n");
+    sweep_help(f, "  --settle-s S", "sweep.settle_s");
+    sweep_help(f, "  --duration S", "sweep.measure_s");
     cli_sim_help(f, aliases, sizeof aliases / sizeof *aliases);
+    fprintf(f, "                           (sweep.* keys: sweep.settle_s, sweep.measure_s,\n"
+               "                           sweep.profile_points)\n");
     fprintf(f, "  -o, --output FILE.csv    results ('-' = stdout, default); sidecar FILE.csv.yaml\n"
                "  --plot FILE.png|svg      ride index (carbody sensors), rms acceleration (other\n"
                "                           sensors) and mean frictional power vs speed\n"
@@ -390,18 +423,10 @@ int cmd_sweep(int argc, char **argv)
             }
             break;
         case OPT_SETTLE:
-            rc = cli_parse_double(CMD, "--settle-s", optarg, &cfg.settle_s) ? CLI_EX_USAGE : 0;
-            if (!rc && !(cfg.settle_s >= 0 && cfg.settle_s <= 1e4)) {
-                rc = cli_usage_error(CMD, "option --settle-s: must be in [0, 1e4] s, got %s",
-                                     optarg);
-            }
+            rc = sweep_set(&sim_opts, &cfg, "--settle-s", "sweep.settle_s", optarg);
             break;
         case OPT_DURATION:
-            rc = cli_parse_double(CMD, "--duration", optarg, &cfg.measure_s) ? CLI_EX_USAGE : 0;
-            if (!rc && !(cfg.measure_s > 0 && cfg.measure_s <= 1e4)) {
-                rc = cli_usage_error(CMD, "option --duration: must be in (0, 1e4] s, got %s",
-                                     optarg);
-            }
+            rc = sweep_set(&sim_opts, &cfg, "--duration", "sweep.measure_s", optarg);
             break;
         case OPT_CONTACT:
             contact_name = optarg;
@@ -419,9 +444,17 @@ int cmd_sweep(int argc, char **argv)
         case OPT_RTOL:
             rc = cli_sim_set(&sim_opts, "--rtol", "solver.rtol", optarg);
             break;
-        case OPT_SET:
-            rc = cli_sim_set_option(&sim_opts, optarg);
+        case OPT_SET: {
+            const char *eq = strchr(optarg, '=');
+            char key[128];
+            if (!eq || eq == optarg || (size_t)(eq - optarg) >= sizeof key) {
+                rc = cli_usage_error(CMD, "option --set: expected KEY=VALUE, got '%s'", optarg);
+                break;
+            }
+            snprintf(key, sizeof key, "%.*s", (int)(eq - optarg), optarg);
+            rc = sweep_set(&sim_opts, &cfg, "--set", key, eq + 1);
             break;
+        }
         case OPT_LIST_SETTINGS:
             cli_sim_list_settings(stdout);
             return 0;
@@ -557,7 +590,13 @@ int cmd_sweep(int argc, char **argv)
                     pw_model_name(model));
             fprintf(f, "speeds_kmh: {lo: %.15g, hi: %.15g, step: %.15g, count: %zu}\n", lo_kmh,
                     hi_kmh, step_kmh, n_speeds);
-            fprintf(f, "settle_s: %.15g\nmeasure_s: %.15g\n", cfg.settle_s, cfg.measure_s);
+            {
+                size_t n;
+                const pw_setting *rows = pw_sweep_settings(&n);
+                char lines[1024];
+                pw_settings_format_yaml(rows, n, &cfg, "", lines, sizeof lines);
+                fputs(lines, f);
+            }
             fprintf(f,
                     "averaging: \"whole revolutions of the reference wheel inside the measurement "
                     "time (rms, mean power, normal-force extremes)\"\n");

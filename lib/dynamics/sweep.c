@@ -24,6 +24,7 @@
 #include "dynamics_impl.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define SWEEP_MAX_SPEEDS   10000
@@ -60,6 +61,27 @@ struct pw_sweep {
     double *n_max, *n_min;
 };
 
+/* The sweep's own settings (the simulation's are the tables of sim_settings.c). Settle 0.5 s:
+ * the 0.1 s start ramp plus > 5 decay times of the motor and bogie modes (damping ratios of a
+ * few per cent at 20-80 Hz: 1/(zeta omega) < 0.08 s). */
+static const pw_setting sweep_rows_[] = {
+    {"sweep.profile_points", offsetof(pw_sweep_config, profile_points), PW_SETTING_SIZE, "", NULL,
+     1.0, 8, 4194304, 0, 2048, NULL, 0, "wheel profile grid (more than twice the highest order)"},
+    {"sweep.settle_s", offsetof(pw_sweep_config, settle_s), PW_SETTING_DOUBLE, "s", NULL, 1.0, 0,
+     1e4, 0, 0.5, NULL, 0, "discarded start of every speed"},
+    {"sweep.measure_s", offsetof(pw_sweep_config, measure_s), PW_SETTING_DOUBLE, "s", NULL, 1.0, 0,
+     1e4, PW_SETTING_MIN_OPEN, 2.0, NULL, 0,
+     "measurement time per speed (the Sperling window; means over its whole revolutions)"},
+};
+
+const pw_setting *pw_sweep_settings(size_t *n)
+{
+    if (n) {
+        *n = sizeof sweep_rows_ / sizeof *sweep_rows_;
+    }
+    return sweep_rows_;
+}
+
 void pw_sweep_config_init(pw_sweep_config *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
@@ -68,11 +90,7 @@ void pw_sweep_config_init(pw_sweep_config *cfg)
     cfg->polygons = NULL;
     cfg->n_polygons = 0;
     cfg->polygon_wheel = NULL;
-    cfg->profile_points = 2048;
-    /* 0.5 s: the 0.1 s start ramp plus > 5 decay times of the motor and bogie modes
-     * (damping ratios of a few per cent at 20-80 Hz: 1/(zeta omega) < 0.08 s). */
-    cfg->settle_s = 0.5;
-    cfg->measure_s = 2.0;
+    pw_settings_defaults(sweep_rows_, sizeof sweep_rows_ / sizeof *sweep_rows_, cfg);
     pw_sperling_config_init(&cfg->sperling);
     cfg->directions = NULL;
     pw_sim_config_init(&cfg->sim);
@@ -149,19 +167,13 @@ static pw_status check_config(pw_context *ctx, const pw_sweep_config *c)
         return PW_FAIL(ctx, PW_EINVAL, "polygons: %zu terms, need 0..%d (and a term array)",
                        c->n_polygons, SWEEP_MAX_POLYGONS);
     }
-    if (c->profile_points < 8 || c->profile_points > ((size_t)1 << 22)) {
-        return PW_FAIL(ctx, PW_EINVAL, "profile_points = %zu: must be in [8, 2^22]",
-                       c->profile_points);
-    }
-    if (!(c->settle_s >= 0 && c->settle_s <= 1e4)) {
-        return PW_FAIL(ctx, PW_EINVAL, "settle_s = %g: must be in [0, 1e4] s", c->settle_s);
-    }
-    if (!(c->measure_s > 0 && c->measure_s <= 1e4)) {
-        return PW_FAIL(ctx, PW_EINVAL, "measure_s = %g: must be in (0, 1e4] s", c->measure_s);
+    pw_status st = pw_settings_check(ctx, sweep_rows_, sizeof sweep_rows_ / sizeof *sweep_rows_, c);
+    if (st != PW_OK) {
+        return st;
     }
     size_t n_out;
     const pw_setting *out_rows = pw_sim_output_settings(&n_out);
-    pw_status st = pw_settings_check(ctx, out_rows, n_out, &c->sim.output);
+    st = pw_settings_check(ctx, out_rows, n_out, &c->sim.output);
     if (st != PW_OK) {
         return st;
     }

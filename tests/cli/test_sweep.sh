@@ -66,8 +66,8 @@ checks=$((checks + 1))
 contains s.csv.yaml "^command: sweep" "sidecar command"
 contains s.csv.yaml "^speeds_kmh: {lo: 38.5, hi: 45.1, step: 3.3, count: 3}" "sidecar speeds"
 contains s.csv.yaml "order: 8, depth_mm: 0.04, phase_deg: 20, wheel: all" "sidecar polygon"
-contains s.csv.yaml "^settle_s: 0.2" "sidecar settle"
-contains s.csv.yaml "^measure_s: 0.3" "sidecar measurement"
+contains s.csv.yaml "^sweep.settle_s: 0.2  # s$" "sidecar settle"
+contains s.csv.yaml "^sweep.measure_s: 0.3  # s$" "sidecar measurement"
 contains s.csv.yaml "^contact.model: linear" "sidecar contact"
 contains s.csv.yaml "band_hz: \[0.5, 30\]" "sidecar Sperling band"
 contains s.csv.yaml "motor_z: {direction: vertical, body: motor_1}" "sidecar sensors"
@@ -113,6 +113,8 @@ expect 0 "sweep --rtol" -- "$PW" sweep "$MODEL" --speeds 40:40:1 --polygon 8:0.0
 same_file set.csv alias.csv "--set solver.rtol = --rtol"
 contains set.csv.yaml "^solver.rtol: 2e-06$" "sweep sidecar line"
 lacks set.csv.yaml "^speed.v:" "no constant speed in a sweep's sidecar"
+expect 64 "sweep settle out of range" -- "$PW" sweep "$MODEL" --speeds 40:40:1 --set sweep.settle_s=-1
+contains err.txt "option --set: sweep.settle_s = -1 s: must be in \[0, 10000\] s" "sweep table message"
 expect 64 "sweep unknown key" -- "$PW" sweep "$MODEL" --speeds 40:40:1 --set contact.modle=linear
 contains err.txt "did you mean 'contact.model'" "sweep suggestion"
 

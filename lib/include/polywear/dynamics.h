@@ -563,7 +563,11 @@ typedef struct {
                           profile_points */
 } pw_sweep_config;
 
+/* Defaults of profile_points, settle_s and measure_s from the sweep's settings table (keys
+ * sweep.profile_points, sweep.settle_s, sweep.measure_s; docs/settings.md), the Sperling and
+ * simulation defaults, no speeds and round wheels. */
 void pw_sweep_config_init(pw_sweep_config *cfg);
+const pw_setting *pw_sweep_settings(size_t *n);
 
 /* Per-wheel statistics of one speed, over the averaging window (the whole revolutions of the
  * reference wheel inside the measurement time). Powers as pw_sim_wheel_sample. */
