@@ -369,6 +369,8 @@ void cli_sim_apply_under(cli_sim *s, const pw_sim_config *preset);
 /* --help lines of the aliases (help, range and default from the table), --set and
  * --list-settings. */
 void cli_sim_help(FILE *f, const cli_sim_alias *aliases, size_t n);
+/* One --help line: lead ("  --opt ARG") padded to the help column, text wrapped under it. */
+void cli_help_line(FILE *f, const char *lead, const char *text);
 /* Every setting of every part (--list-settings). */
 void cli_sim_list_settings(FILE *f);
 /* The sidecar lines "KEY: VALUE" of every part (the speed part only with with_speed); -1 when a

@@ -110,6 +110,13 @@ void cli_sim_apply_under(cli_sim *s, const pw_sim_config *preset)
 #define HELP_INDENT 27
 #define HELP_WIDTH  92
 
+static void wrap(FILE *f, const char *lead, const char *text, int indent);
+
+void cli_help_line(FILE *f, const char *lead, const char *text)
+{
+    wrap(f, lead, text, HELP_INDENT);
+}
+
 static void wrap(FILE *f, const char *lead, const char *text, int indent)
 {
     int col = fprintf(f, "%s", lead);

@@ -50,7 +50,9 @@ static void sweep_help(FILE *f, const char *lead, const char *key)
     const pw_setting *row = pw_settings_find(rows, n, key);
     char help[512];
     pw_setting_format_help(row, help, sizeof help);
-    fprintf(f, "%-27s%s (%s)\n", lead, help, key);
+    char text[640];
+    snprintf(text, sizeof text, "%s (%s)", help, key);
+    cli_help_line(f, lead, text);
 }
 
 /* Set a sweep.* key (the sweep's table) or a simulation key (--set, the options). */
@@ -95,8 +97,9 @@ static void usage(FILE *f)
     sweep_help(f, "  --settle-s S", "sweep.settle_s");
     sweep_help(f, "  --duration S", "sweep.measure_s");
     cli_sim_help(f, aliases, sizeof aliases / sizeof *aliases);
-    fprintf(f, "                           (sweep.* keys: sweep.settle_s, sweep.measure_s,\n"
-               "                           sweep.profile_points)\n");
+    cli_help_line(f, "",
+                  "--set also takes the sweep's keys sweep.settle_s, sweep.measure_s and "
+                  "sweep.profile_points");
     fprintf(f, "  -o, --output FILE.csv    results ('-' = stdout, default); sidecar FILE.csv.yaml\n"
                "  --plot FILE.png|svg      ride index (carbody sensors), rms acceleration (other\n"
                "                           sensors) and mean frictional power vs speed\n"
