@@ -126,6 +126,45 @@ pw_status pw_error_set(pw_context *ctx, pw_status code, const char *src_file, in
     return code;
 }
 
+pw_status pw_context_set_error(pw_context *ctx, pw_status code, const char *data_file,
+                               const char *fmt, ...)
+{
+    if (!ctx) {
+        return code;
+    }
+    char text[PW_MSG_MAX];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(text, sizeof text, fmt, ap);
+    va_end(ap);
+    return pw_error_set(ctx, code, NULL, 0, data_file, 0, 0, NULL, "%s", text);
+}
+
+pw_context *pw_context_create_child(const pw_context *parent)
+{
+    pw_context *ctx = pw_context_create();
+    if (ctx) {
+        ctx->msg_fn = parent->msg_fn;
+        ctx->msg_user = parent->msg_user;
+    }
+    return ctx;
+}
+
+void pw_context_copy_error(pw_context *dst, const pw_context *src)
+{
+    if (dst == src) {
+        return;
+    }
+    dst->status = src->status;
+    memcpy(dst->message, src->message, sizeof dst->message);
+    memcpy(dst->data_file, src->data_file, sizeof dst->data_file);
+    memcpy(dst->field, src->field, sizeof dst->field);
+    dst->data_line = src->data_line;
+    dst->data_column = src->data_column;
+    dst->src_file = src->src_file;
+    dst->src_line = src->src_line;
+}
+
 void pw_message(pw_context *ctx, pw_message_level level, const char *fmt, ...)
 {
     if (!ctx || !ctx->msg_fn) {

@@ -33,6 +33,13 @@ pw_status pw_error_set(pw_context *ctx, pw_status code, const char *src_file, in
     pw_error_set((ctx), (code), __FILE__, __LINE__, (data_file), (line), (column), (field),        \
                  __VA_ARGS__)
 
+/* A context for another thread that reports to the same message handler as `parent` (the
+ * handler must then be callable from that thread); the C library allocator, because the
+ * parent's hooks need not be thread-safe. NULL if out of memory. */
+pw_context *pw_context_create_child(const pw_context *parent);
+/* Copy the last error of src (code, message, data and source locations) into dst. */
+void pw_context_copy_error(pw_context *dst, const pw_context *src);
+
 /* Send a note/warning/progress message to the context's handler (no-op without one). */
 void pw_message(pw_context *ctx, pw_message_level level, const char *fmt, ...) PW_PRINTF_LIKE(3, 4);
 

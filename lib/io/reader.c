@@ -156,6 +156,7 @@ void pw_run_reader_config_init(pw_run_reader_config *cfg)
     cfg->head_rows = 65536;
     cfg->max_abs_value = 1e9;
     cfg->delimiter = 0;
+    cfg->parse_workers = 2;
 }
 
 /* ---- libcsv callbacks ------------------------------------------------------------------------ */
@@ -527,7 +528,7 @@ static pw_status finish_input(pw_run_reader *r)
  * In the main pass, the main thread reads the input straight into chunk buffers of whole
  * physical lines (pw_linesrc_block: the same line source, so BOM, line terminator, line
  * numbers and "line too long" are unchanged; one read per chunk, no per-line copy), and
- * PAR_WORKERS threads split the chunks into lines and parse them ahead with their own libcsv
+ * cfg.parse_workers threads split the chunks into lines and parse them ahead with their own libcsv
  * parser and number conversion into a row buffer. The main thread then consumes the chunks strictly
  * in file order, one physical line per call as before, and runs the sequential stages (time checks,
  * missing values, ring, resampler) on the worker's rows.
@@ -549,7 +550,7 @@ static pw_status finish_input(pw_run_reader *r)
  * Memory: PAR_SLOTS chunk buffers of chunk_bytes plus line and row tables of PAR_LINES
  * entries, fixed at open. */
 
-#define PAR_WORKERS   2
+#define PAR_WORKERS_MAX 8
 #define PAR_SLOTS     8
 #define PAR_LINES     4096
 #define PAR_BLOCK_MIN ((size_t)4 << 10)
@@ -844,7 +845,7 @@ static void par_stop(pw_run_reader *r)
         pthread_cond_broadcast(&r->cv_work);
         pthread_mutex_unlock(&r->mu);
     }
-    for (size_t i = 0; r->workers && i < PAR_WORKERS; i++) {
+    for (size_t i = 0; r->workers && i < r->cfg.parse_workers; i++) {
         par_worker *w = &r->workers[i];
         if (w->started) {
             pthread_join(w->thread, NULL);
@@ -883,14 +884,14 @@ static void par_stop(pw_run_reader *r)
 static pw_status par_start(pw_run_reader *r)
 {
     long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-    if (r->src.cap < PAR_MIN_CHUNK || ncpu < 2) {
+    if (r->cfg.parse_workers == 0 || r->src.cap < PAR_MIN_CHUNK || ncpu < 2) {
         return PW_OK;
     }
     pw_context *ctx = r->ctx;
     size_t ns = r->n_slots;
     size_t rows_cap = PAR_LINES; /* at most one row ends on a line */
     r->chunks = pw_calloc(ctx, PAR_SLOTS, sizeof *r->chunks);
-    r->workers = pw_calloc(ctx, PAR_WORKERS, sizeof *r->workers);
+    r->workers = pw_calloc(ctx, r->cfg.parse_workers, sizeof *r->workers);
     if (!r->chunks || !r->workers) {
         par_stop(r);
         return PW_ENOMEM;
@@ -906,7 +907,7 @@ static pw_status par_start(pw_run_reader *r)
             return PW_ENOMEM;
         }
     }
-    for (size_t i = 0; i < PAR_WORKERS; i++) {
+    for (size_t i = 0; i < r->cfg.parse_workers; i++) {
         par_worker *w = &r->workers[i];
         w->r = r;
         w->rs.r = r;
@@ -955,7 +956,7 @@ static pw_status par_start(pw_run_reader *r)
         return PW_OK;
     }
     r->have_sync = 1;
-    for (size_t i = 0; i < PAR_WORKERS; i++) {
+    for (size_t i = 0; i < r->cfg.parse_workers; i++) {
         par_worker *w = &r->workers[i];
         if (pthread_create(&w->thread, NULL, worker_main, w) != 0) {
             break;
@@ -1078,6 +1079,10 @@ static pw_status check_config(pw_context *ctx, const pw_run_reader_config *cfg)
     }
     if (!(cfg->max_abs_value > 0)) {
         return PW_FAIL(ctx, PW_EINVAL, "max_abs_value = %g, must be > 0", cfg->max_abs_value);
+    }
+    if (cfg->parse_workers > PAR_WORKERS_MAX) {
+        return PW_FAIL(ctx, PW_EINVAL, "parse_workers = %zu, must be in [0, %d]",
+                       cfg->parse_workers, PAR_WORKERS_MAX);
     }
     if (cfg->head_rows < 2) {
         return PW_FAIL(ctx, PW_EINVAL, "head_rows = %zu, must be >= 2", cfg->head_rows);

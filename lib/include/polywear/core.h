@@ -110,6 +110,17 @@ int pw_context_source_line(const pw_context *ctx);
  * size `size` (always NUL-terminated when size > 0). Returns the length it wanted. */
 size_t pw_context_format_error(const pw_context *ctx, char *buf, size_t size);
 
+/* Record an error from user code called by the library (a stream consumer, a window
+ * callback), so that the caller sees it as the library's own: code, message (printf format)
+ * and, when data_file is not NULL, the data file it concerns (no line or column). Returns
+ * code, so a callback can `return pw_context_set_error(ctx, PW_EDATA, NULL, "...")`. */
+pw_status pw_context_set_error(pw_context *ctx, pw_status code, const char *data_file,
+                               const char *fmt, ...)
+#if defined(__GNUC__) || defined(__clang__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+
 /* Forget the last error. */
 void pw_context_clear(pw_context *ctx);
 

@@ -143,6 +143,10 @@ typedef struct {
     char delimiter;          /* 0: detect from the header line among , ; TAB | */
     double max_abs_value;    /* largest |value| accepted in SI units (m/s^2, m/s), > 0; a
                                 larger finite value is a located PW_EDATA, default 1e9 */
+    size_t parse_workers;    /* threads that parse the CSV ahead of the reading thread, 0..8;
+                                0 = parse on the calling thread only; default 2. Results and
+                                errors are the same for every value (docs/ingest.md); a
+                                single-CPU machine or chunk_bytes < 256 KiB stays at 0 */
 } pw_run_reader_config;
 
 void pw_run_reader_config_init(pw_run_reader_config *cfg);
@@ -168,6 +172,81 @@ pw_status pw_run_reader_read(pw_run_reader *reader, size_t max_frames, double *a
 const pw_ingest_report *pw_run_reader_report(const pw_run_reader *reader);
 
 void pw_run_reader_destroy(pw_run_reader *reader);
+
+/* ---- Streaming pass: one read of a run feeds several consumers ------------------------
+ *
+ * A pw_stream reads a run once (pw_run_reader) and hands every chunk of frames, in file
+ * order, to each attached consumer: begin(run) once the sample rate is known, push(chunk) per
+ * chunk, end(run) after the last chunk (with the ingest report filled in). The Welch PSD and
+ * Sperling consumers of polywear/signal.h attach this way, and so can any user code. With
+ * read_ahead the reader parses the next chunk in its own thread while the consumers work on
+ * the current one; the consumers always run on the calling thread and see exactly the same
+ * chunks, so every result is bit for bit the same with or without it and for any
+ * reader.parse_workers (docs/ingest.md). */
+
+#define PW_STREAM_DEFAULT_FRAMES 8192 /* frames per chunk: per-chunk costs vanish against
+                                         parsing, and 8192 x 5 channels x 8 B stays in L2 */
+
+typedef struct {
+    const pw_campaign *campaign;
+    size_t run;              /* campaign run index */
+    size_t slot;             /* the caller's number for this run (e.g. its place in a list) */
+    const size_t *channels;  /* campaign channel indices in reader order (NULL = all) */
+    size_t n_channels;       /* channels per frame */
+    double fs_hz;            /* [Hz] sample rate, known at begin */
+    size_t samples;          /* frames delivered so far; final at end */
+    pw_ingest_report report; /* ingest report, filled in before end */
+} pw_stream_run;
+
+typedef struct {
+    const double *acc;        /* n_frames x n_channels, row-major [m/s^2] (reader order) */
+    const double *const *col; /* n_channels columns of n_frames values when any consumer is
+                                 planar (de-interleaved once for all), else NULL */
+    const double *speed_mps;  /* n_frames speeds [m/s], NaN without a speed channel */
+    const double *time_s;     /* n_frames sample times [s] */
+    size_t n_frames, n_channels;
+} pw_stream_chunk;
+
+/* Callbacks of one consumer. Each returns PW_OK or an error it recorded in ctx (with
+ * pw_context_set_error or a library call that failed); an error stops the pass, which
+ * returns it (the remaining callbacks of the run are not called). begin and end may be NULL;
+ * the pointers in run and chunk are valid during the call only. */
+typedef struct {
+    pw_status (*begin)(void *user, pw_context *ctx, const pw_stream_run *run);
+    pw_status (*push)(void *user, pw_context *ctx, const pw_stream_chunk *chunk);
+    pw_status (*end)(void *user, pw_context *ctx, const pw_stream_run *run);
+    int planar; /* 1: needs chunk->col */
+} pw_stream_consumer;
+
+typedef struct {
+    size_t frames_per_chunk;     /* [frames] per push, 1..2^24; default PW_STREAM_DEFAULT_FRAMES */
+    int read_ahead;              /* 1 (default): read the next chunk in a thread; 0: no thread */
+    pw_run_reader_config reader; /* ingest settings, parse_workers among them */
+} pw_stream_config;
+
+void pw_stream_config_init(pw_stream_config *cfg);
+
+typedef struct pw_stream pw_stream;
+
+/* cfg NULL = defaults. ctx receives every consumer's and the reader's errors. */
+pw_status pw_stream_create(pw_context *ctx, const pw_stream_config *cfg, pw_stream **out);
+/* Attach a consumer (the table is copied; at most 16); consumers are called in the order
+ * attached. PW_EINVAL without a push function or beyond 16. */
+pw_status pw_stream_add_consumer(pw_stream *stream, const pw_stream_consumer *fns, void *user);
+size_t pw_stream_consumer_count(const pw_stream *stream);
+/* Read run `run_index` of the campaign (channels as for pw_run_reader_open) once through
+ * every consumer. `slot` is handed to the consumers in pw_stream_run. info (may be NULL)
+ * receives the run's sample rate, sample count and ingest report, also after a failure (as
+ * far as known). The chunk buffers are made at the first run and kept while later runs have
+ * no more channels; the reader of each run is opened and closed here. */
+pw_status pw_stream_execute(pw_stream *stream, const pw_campaign *campaign, size_t run_index,
+                            size_t slot, const size_t *channels, size_t n_channels,
+                            pw_stream_run *info);
+void pw_stream_destroy(pw_stream *stream); /* NULL is a no-op */
+
+/* Order run indices runs[0..n) by months since re-profiling, unknown (NaN) last, stable:
+ * the wear order of the cross-run growth tables. */
+void pw_campaign_order_runs(const pw_campaign *campaign, size_t *runs, size_t n);
 
 /* ---- Small tables (PSD CSV, wheel OOR profiles): loaded whole -------------------------- */
 
