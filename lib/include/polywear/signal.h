@@ -10,8 +10,10 @@
 #define POLYWEAR_SIGNAL_H
 
 #include "polywear/core.h"
+#include "polywear/io.h"
 
 #include <stddef.h>
+#include <stdio.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -437,6 +439,212 @@ double pw_welch_scatter_db(double k_eff);
 /* Prominence [dB] that Welch noise reaches over n_bins bins: 2 sqrt(2 ln n_bins) times the
  * scatter (n_bins < 3 counts as 3); NaN unless k_eff > 0. */
 double pw_peaks_noise_prominence_db(double k_eff, size_t n_bins);
+
+/* ==== Analysis pass: stream consumers, policies and tables (lib/signal/pass.c, tables.c) == */
+/* What `polywear psd`, `ride`, `peaks` and `analyze` compute, as library calls: Welch PSD and
+ * Sperling consumers for a pw_stream (polywear/io.h), the automatic settings the command line
+ * uses (nperseg, prominence threshold, peak-matching tolerance, the sample-rate sharing
+ * tolerance), the cross-run peak-growth table and the CSV writers of the tables, so that a
+ * program reproduces the command's tables byte for byte (docs/analyze.md, "Library use"). */
+
+/* Default resolution target [Hz] of the automatic nperseg: fine enough to separate the bogie
+ * modes (11.1 Hz roll, 22.0 Hz bounce, 32.5/33.2 Hz yaw/lateral) and the 0.5 Hz steps of
+ * carbody modes, coarse enough for tens of averages in a minute of data. */
+#define PW_PSD_AUTO_RESOLUTION_HZ 0.5
+
+/* Runs sharing one frequency axis may differ this much in sample rate (relative): recorders
+ * estimate fs per run from their clock (0.008 % apart on an ETR103 IMU); 0.1 % moves a 40 Hz
+ * peak by 0.04 Hz, a tenth of a 0.49 Hz bin. */
+#define PW_FS_SHARE_TOLERANCE 1e-3
+
+/* Automatic Welch segment length: the smallest power of two N with fs / N <= resolution_hz,
+ * capped at 2^30. fs_hz [Hz] > 0, resolution_hz [Hz] > 0 (0 or NaN: 1 is returned). */
+size_t pw_psd_auto_nperseg(double fs_hz, double resolution_hz);
+
+/* Settle a Welch configuration for sample rate fs_hz: nperseg = pw_psd_auto_nperseg(fs_hz,
+ * resolution_hz) when nperseg_auto, noverlap (size_t)-1 -> nperseg/2, nfft 0 -> nperseg. */
+void pw_psd_config_settle(pw_psd_config *cfg, double fs_hz, int nperseg_auto,
+                          double resolution_hz);
+
+/* ---- Welch PSD consumer: every channel of every run, one frequency axis ---------------- */
+
+typedef struct {
+    pw_psd_config welch;  /* Welch settings; nperseg ignored when nperseg_auto, noverlap
+                             (size_t)-1 and nfft 0 settled at the first run (defaults) */
+    int nperseg_auto;     /* 1 (default): nperseg from the first run's fs, see
+                             pw_psd_auto_nperseg; 0: welch.nperseg as given */
+    double resolution_hz; /* [Hz] > 0 target of the automatic nperseg; default 0.5 */
+    double fs_tolerance;  /* [-] relative sample-rate difference allowed between runs, in
+                             [0, 0.1]; default PW_FS_SHARE_TOLERANCE. Runs within it are
+                             given on the first run's frequency axis (with a note); beyond
+                             it the run is PW_EDATA */
+    size_t n_slots;       /* runs kept, >= 1 (pw_stream_run.slot < n_slots); default 1 */
+    size_t n_channels;    /* channels of every run, 1..1024; no default (0: must be set) */
+} pw_psd_consumer_config;
+
+void pw_psd_consumer_config_init(pw_psd_consumer_config *cfg);
+
+typedef struct pw_psd_consumer pw_psd_consumer;
+
+/* The estimators are planned at the first run's begin (its fs settles the configuration);
+ * push never allocates (except average=median, see pw_psd_push). A run's PSD that is not
+ * finite (samples too large to square) is PW_EDATA. */
+pw_status pw_psd_consumer_create(pw_context *ctx, const pw_psd_consumer_config *cfg,
+                                 pw_psd_consumer **out);
+/* Attach to a stream (pw_stream_add_consumer with this consumer's callbacks). */
+pw_status pw_psd_consumer_attach(pw_psd_consumer *psd, pw_stream *stream);
+/* After the first run's begin: the settled Welch settings, fs of the first run [Hz], bins
+ * (nfft/2 + 1) and their frequencies [Hz]. Before: NULL / NaN / 0 / NULL. */
+const pw_psd_config *pw_psd_consumer_settings(const pw_psd_consumer *psd);
+double pw_psd_consumer_fs(const pw_psd_consumer *psd);
+size_t pw_psd_consumer_bins(const pw_psd_consumer *psd);
+const double *pw_psd_consumer_freq(const pw_psd_consumer *psd);
+/* PSD [(m/s^2)^2/Hz] of channel c of slot `slot`; the slots are contiguous (slot-major, then
+ * channel, then bin), so pw_psd_consumer_pxx(psd, 0, 0) is the whole table. */
+const double *pw_psd_consumer_pxx(const pw_psd_consumer *psd, size_t slot, size_t c);
+/* Welch segments averaged in slot `slot` (0 before its end). */
+size_t pw_psd_consumer_segments(const pw_psd_consumer *psd, size_t slot);
+void pw_psd_consumer_destroy(pw_psd_consumer *psd);
+
+/* ---- Sperling consumer: ride windows of some of the channels ---------------------------- */
+
+#define PW_RIDE_MAX_CHANNELS 64
+
+typedef struct {
+    pw_sperling_config sperling;
+    size_t n_channels;                    /* ride channels, 1..64 */
+    const pw_ride_direction *directions;  /* n_channels (copied at create) */
+    const size_t *positions;              /* n_channels positions in the stream's channels
+                                             (copied); NULL = the first n_channels */
+    int keep_windows;                     /* 1 (default): keep every window as a pw_ride_row */
+} pw_ride_consumer_config;
+
+void pw_ride_consumer_config_init(pw_ride_consumer_config *cfg);
+
+/* One kept window. */
+typedef struct {
+    size_t slot;      /* pw_stream_run.slot of its run */
+    double t_start_s; /* [s] */
+    double t_end_s;   /* [s] */
+    double speed_mps; /* [m/s] mean finite speed, NaN if none */
+    double wz[PW_RIDE_MAX_CHANNELS];
+} pw_ride_row;
+
+typedef struct pw_ride_consumer pw_ride_consumer;
+
+/* on_window (may be NULL) is called for every window after it was checked and kept; its
+ * error stops the pass. A run shorter than one window, a non-finite Wz (samples too large)
+ * and band_hi_hz above a run's Nyquist frequency are errors (PW_EDATA, PW_EDATA, PW_EINVAL).
+ * The Sperling plan is made at each run's begin; keeping windows grows one array by doubling
+ * (the only allocation while pushing). */
+pw_status pw_ride_consumer_create(pw_context *ctx, const pw_ride_consumer_config *cfg,
+                                  pw_sperling_fn on_window, void *user, pw_ride_consumer **out);
+pw_status pw_ride_consumer_attach(pw_ride_consumer *ride, pw_stream *stream);
+/* Kept windows in order (all runs since create or the last clear). */
+const pw_ride_row *pw_ride_consumer_rows(const pw_ride_consumer *ride, size_t *n_rows);
+/* Windows of the last run. */
+size_t pw_ride_consumer_run_windows(const pw_ride_consumer *ride);
+void pw_ride_consumer_clear(pw_ride_consumer *ride);
+void pw_ride_consumer_destroy(pw_ride_consumer *ride);
+
+/* Per slot and channel: windows, mean, max (-1 when none) and windows below 2.5. */
+typedef struct {
+    size_t n, below_2_5;
+    double mean, max;
+} pw_ride_stat;
+pw_ride_stat pw_ride_rows_summary(const pw_ride_row *rows, size_t n_rows, size_t slot, size_t c);
+
+/* ---- Automatic peak search and cross-run growth ------------------------------------------ */
+
+/* The threshold floor of the automatic prominence [dB]: PSD peaks of a long record stand out
+ * by far more than this, the Welch noise of a short record by less. */
+#define PW_PEAKS_PROMINENCE_FLOOR_DB 6.0
+
+/* Prominence threshold tied to the estimate's scatter: max(floor_db, Welch noise prominence
+ * 2 sqrt(2 ln M) sigma_dB(K_eff)) over the M = n_bins bins searched (docs/peaks.md);
+ * floor_db when k_eff is not > 0 (segment count unknown). [dB] */
+double pw_peaks_auto_prominence_db(double floor_db, double k_eff, size_t n_bins);
+
+typedef struct {
+    pw_peaks_config peaks; /* band and prominence: fmin_hz default 0.5, fmax_hz INFINITY,
+                              min_prominence_db the floor (auto) or the fixed threshold,
+                              default PW_PEAKS_PROMINENCE_FLOOR_DB */
+    int prominence_auto;   /* 1 (default): pw_peaks_auto_prominence_db per spectrum; 0: fixed */
+    size_t max_peaks;      /* most prominent kept per spectrum, >= 1; default 40 */
+    double match_tolerance_hz;  /* [Hz] >= 0 peak matching across runs; default NaN = two
+                                   frequency bins (pw_peak_search_tolerance_hz) */
+    double match_tolerance_rel; /* [-] >= 0; default 0.03 */
+} pw_peak_search_config;
+
+void pw_peak_search_config_init(pw_peak_search_config *cfg);
+
+/* What the search used for one spectrum. */
+typedef struct {
+    double k_eff;        /* equivalent independent segments, NaN if unknown */
+    double scatter_db;   /* [dB] std of 10 log10 of the estimate, NaN if unknown */
+    double threshold_db; /* [dB] prominence threshold applied */
+    size_t band_bins;    /* bins inside [fmin, fmax] */
+} pw_peak_search_info;
+
+/* Peaks of one Welch PSD pxx[0..n) on freq_hz with the settings above; welch (may be NULL)
+ * and segments (0 = unknown) describe the estimate for the automatic threshold. peaks must
+ * hold cfg->max_peaks. info may be NULL. Allocates nothing. */
+pw_status pw_peak_search(pw_context *ctx, const pw_peak_search_config *cfg,
+                         const pw_psd_config *welch, size_t segments, const double *freq_hz,
+                         const double *pxx, size_t n, pw_peak *peaks, size_t *n_peaks,
+                         pw_peak_search_info *info);
+
+/* The matching tolerance [Hz] for bin spacing df_hz: cfg's, or 2 df_hz when it is NaN. */
+double pw_peak_search_tolerance_hz(const pw_peak_search_config *cfg, double df_hz);
+
+/* The peaks of one spectrum with what identifies it. */
+typedef struct {
+    const char *run;      /* run name, "" if unknown */
+    const char *channel;  /* channel name */
+    double months;        /* [months] since re-profiling, NaN if unknown */
+    size_t run_order;     /* 0-based place of the run in wear order */
+    const pw_peak *peaks; /* n_peaks, increasing frequency */
+    size_t n_peaks;
+} pw_peak_set;
+
+/* One row of the growth table: peak `peak` of set `set`, on track `track` of its channel. */
+typedef struct {
+    size_t set, peak;
+    size_t track;              /* track number within the channel (increasing frequency) */
+    double track_frequency_hz; /* [Hz] frequency of the track's first appearance */
+    size_t track_runs;         /* peaks on this track (runs in which it was found) */
+    double growth_db;          /* [dB] level minus the level at the track's first appearance */
+} pw_peak_growth_row;
+
+/* Cross-run growth: per channel (in order of first appearance among sets[0..n_sets)), the
+ * peaks of its spectra in run_order are matched with pw_peaks_match(tolerance_hz,
+ * rel_tolerance); one row per peak, grouped by channel, then track, then run order. rows
+ * must hold the total number of peaks (*n_rows gets it). Scratch memory is taken from ctx. */
+pw_status pw_peaks_growth(pw_context *ctx, const pw_peak_set *sets, size_t n_sets,
+                          double tolerance_hz, double rel_tolerance, pw_peak_growth_row *rows,
+                          size_t max_rows, size_t *n_rows);
+
+/* ---- Tables as `polywear` writes them (CSV, header row; numbers %.10g, PSD %.17g) ------- */
+
+/* frequency_hz,<channel>... (one run) or frequency_hz,<run>:<channel>... (n_runs > 1);
+ * pxx as pw_psd_consumer_pxx: n_runs x n_channels x n_bins. */
+pw_status pw_psd_table_write(pw_context *ctx, FILE *f, const pw_campaign *campaign,
+                             const size_t *runs, size_t n_runs, const size_t *channels,
+                             size_t n_channels, const double *freq_hz, const double *pxx,
+                             size_t n_bins);
+/* [run,]t_start_s,t_end_s,speed_kmh,<channel>_wz... (run column when n_runs > 1; a row's
+ * run is runs[row.slot] then). */
+pw_status pw_ride_table_write(pw_context *ctx, FILE *f, const pw_campaign *campaign,
+                              const size_t *runs, size_t n_runs, const size_t *channels,
+                              size_t n_channels, const pw_ride_row *rows, size_t n_rows);
+/* run,channel,frequency_hz,psd,prominence_db,damping_ratio,level_db,bandwidth_hz,f_low_hz,
+ * f_high_hz,half_power_sides */
+pw_status pw_peaks_table_write(pw_context *ctx, FILE *f, const pw_peak_set *sets,
+                               size_t n_sets);
+/* channel,track,frequency_hz,run,months_since_reprofiling,peak_frequency_hz,psd,level_db,
+ * prominence_db,damping_ratio,growth_db */
+pw_status pw_peaks_growth_write(pw_context *ctx, FILE *f, const pw_peak_set *sets,
+                                const pw_peak_growth_row *rows, size_t n_rows);
 
 /* ==== Campbell diagram, order spectrum (owner: peaks/campbell/roughness) ================= */
 /* Campbell map: STFT of one channel (segments of nperseg samples, Welch density scaling
