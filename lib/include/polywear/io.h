@@ -184,8 +184,9 @@ void pw_run_reader_destroy(pw_run_reader *reader);
  * chunks, so every result is bit for bit the same with or without it and for any
  * reader.parse_workers (docs/ingest.md). */
 
-#define PW_STREAM_DEFAULT_FRAMES 8192 /* frames per chunk: per-chunk costs vanish against
-                                         parsing, and 8192 x 5 channels x 8 B stays in L2 */
+#define PW_STREAM_DEFAULT_FRAMES                                                                   \
+    8192 /* frames per chunk: per-chunk costs vanish against                                       \
+            parsing, and 8192 x 5 channels x 8 B stays in L2 */
 
 typedef struct {
     const pw_campaign *campaign;

@@ -463,8 +463,7 @@ size_t pw_psd_auto_nperseg(double fs_hz, double resolution_hz);
 
 /* Settle a Welch configuration for sample rate fs_hz: nperseg = pw_psd_auto_nperseg(fs_hz,
  * resolution_hz) when nperseg_auto, noverlap (size_t)-1 -> nperseg/2, nfft 0 -> nperseg. */
-void pw_psd_config_settle(pw_psd_config *cfg, double fs_hz, int nperseg_auto,
-                          double resolution_hz);
+void pw_psd_config_settle(pw_psd_config *cfg, double fs_hz, int nperseg_auto, double resolution_hz);
 
 /* ---- Welch PSD consumer: every channel of every run, one frequency axis ---------------- */
 
@@ -512,11 +511,11 @@ void pw_psd_consumer_destroy(pw_psd_consumer *psd);
 
 typedef struct {
     pw_sperling_config sperling;
-    size_t n_channels;                    /* ride channels, 1..64 */
-    const pw_ride_direction *directions;  /* n_channels (copied at create) */
-    const size_t *positions;              /* n_channels positions in the stream's channels
-                                             (copied); NULL = the first n_channels */
-    int keep_windows;                     /* 1 (default): keep every window as a pw_ride_row */
+    size_t n_channels;                   /* ride channels, 1..64 */
+    const pw_ride_direction *directions; /* n_channels (copied at create) */
+    const size_t *positions;             /* n_channels positions in the stream's channels
+                                            (copied); NULL = the first n_channels */
+    int keep_windows;                    /* 1 (default): keep every window as a pw_ride_row */
 } pw_ride_consumer_config;
 
 void pw_ride_consumer_config_init(pw_ride_consumer_config *cfg);
@@ -566,13 +565,13 @@ pw_ride_stat pw_ride_rows_summary(const pw_ride_row *rows, size_t n_rows, size_t
 double pw_peaks_auto_prominence_db(double floor_db, double k_eff, size_t n_bins);
 
 typedef struct {
-    pw_peaks_config peaks; /* band and prominence: fmin_hz default 0.5, fmax_hz INFINITY,
-                              min_prominence_db the floor (auto) or the fixed threshold,
-                              default PW_PEAKS_PROMINENCE_FLOOR_DB */
-    int prominence_auto;   /* 1 (default): pw_peaks_auto_prominence_db per spectrum; 0: fixed */
-    size_t max_peaks;      /* most prominent kept per spectrum, >= 1; default 40 */
-    double match_tolerance_hz;  /* [Hz] >= 0 peak matching across runs; default NaN = two
-                                   frequency bins (pw_peak_search_tolerance_hz) */
+    pw_peaks_config peaks;     /* band and prominence: fmin_hz default 0.5, fmax_hz INFINITY,
+                                  min_prominence_db the floor (auto) or the fixed threshold,
+                                  default PW_PEAKS_PROMINENCE_FLOOR_DB */
+    int prominence_auto;       /* 1 (default): pw_peaks_auto_prominence_db per spectrum; 0: fixed */
+    size_t max_peaks;          /* most prominent kept per spectrum, >= 1; default 40 */
+    double match_tolerance_hz; /* [Hz] >= 0 peak matching across runs; default NaN = two
+                                  frequency bins (pw_peak_search_tolerance_hz) */
     double match_tolerance_rel; /* [-] >= 0; default 0.03 */
 } pw_peak_search_config;
 
@@ -639,8 +638,7 @@ pw_status pw_ride_table_write(pw_context *ctx, FILE *f, const pw_campaign *campa
                               size_t n_channels, const pw_ride_row *rows, size_t n_rows);
 /* run,channel,frequency_hz,psd,prominence_db,damping_ratio,level_db,bandwidth_hz,f_low_hz,
  * f_high_hz,half_power_sides */
-pw_status pw_peaks_table_write(pw_context *ctx, FILE *f, const pw_peak_set *sets,
-                               size_t n_sets);
+pw_status pw_peaks_table_write(pw_context *ctx, FILE *f, const pw_peak_set *sets, size_t n_sets);
 /* channel,track,frequency_hz,run,months_since_reprofiling,peak_frequency_hz,psd,level_db,
  * prominence_db,damping_ratio,growth_db */
 pw_status pw_peaks_growth_write(pw_context *ctx, FILE *f, const pw_peak_set *sets,
