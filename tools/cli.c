@@ -831,15 +831,6 @@ void cli_csv_num(FILE *f, double v)
 
 /* ---- Welch options -------------------------------------------------------------------- */
 
-size_t cli_default_nperseg(double fs)
-{
-    size_t n = 1;
-    while ((double)n * CLI_DEFAULT_RESOLUTION_HZ < fs && n < ((size_t)1 << 30)) {
-        n *= 2;
-    }
-    return n;
-}
-
 void cli_welch_init(cli_welch *w)
 {
     pw_psd_config_init(&w->cfg);
@@ -918,17 +909,12 @@ int cli_welch_check(const cli_welch *w, const char *cmd)
     return 0;
 }
 
-void cli_welch_settle(cli_welch *w, double fs)
+void cli_welch_consumer_config(const cli_welch *w, pw_psd_consumer_config *cfg)
 {
-    if (w->nperseg_auto) {
-        w->cfg.nperseg = cli_default_nperseg(fs);
-    }
-    if (w->cfg.noverlap == (size_t)-1) {
-        w->cfg.noverlap = w->cfg.nperseg / 2;
-    }
-    if (w->cfg.nfft == 0) {
-        w->cfg.nfft = w->cfg.nperseg;
-    }
+    pw_psd_consumer_config_init(cfg);
+    cfg->welch = w->cfg;
+    cfg->nperseg_auto = w->nperseg_auto;
+    cfg->resolution_hz = CLI_DEFAULT_RESOLUTION_HZ;
 }
 
 /* ---- Sperling options ------------------------------------------------------------------ */
@@ -1018,24 +1004,6 @@ int cli_ride_channels(const char *cmd, const cli_input *in, const cli_channel_ar
                  off_carbody, off_carbody == 1 ? "" : "s");
     }
     return 0;
-}
-
-void cli_order_runs_by_months(const pw_campaign *campaign, size_t *runs, size_t n)
-{
-    for (size_t a = 1; a < n; a++) {
-        size_t v = runs[a], b = a;
-        double mv = pw_campaign_run(campaign, v)->months_since_reprofiling;
-        while (b > 0) {
-            double mb = pw_campaign_run(campaign, runs[b - 1])->months_since_reprofiling;
-            int later = isnan(mv) ? 0 : (isnan(mb) || mb > mv);
-            if (!later) {
-                break;
-            }
-            runs[b] = runs[b - 1];
-            b--;
-        }
-        runs[b] = v;
-    }
 }
 
 int cli_parse_polygon(const char *cmd, const char *text, pw_polygon *p)

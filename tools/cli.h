@@ -226,13 +226,8 @@ void cli_csv_num(FILE *f, double v);
 
 /* ---- Welch options (psd, peaks, analyze) --------------------------------------------- */
 
-/* Default resolution target [Hz] of the automatic nperseg: fine enough to separate the bogie
- * modes of DESIGN.md §4 (11.1 Hz roll, 22.0 Hz bounce, 32.5/33.2 Hz yaw/lateral) and the
- * 0.5 Hz steps of carbody modes, coarse enough for tens of averages in a minute of data. */
-#define CLI_DEFAULT_RESOLUTION_HZ 0.5
-
-/* Smallest power of two N with fs / N <= CLI_DEFAULT_RESOLUTION_HZ; fs [Hz] > 0. */
-size_t cli_default_nperseg(double fs);
+/* Default resolution target [Hz] of the automatic nperseg (pw_psd_auto_nperseg). */
+#define CLI_DEFAULT_RESOLUTION_HZ PW_PSD_AUTO_RESOLUTION_HZ
 
 typedef struct {
     pw_psd_config cfg; /* nfft 0 and noverlap (size_t)-1 until settled */
@@ -255,8 +250,8 @@ void cli_welch_init(cli_welch *w);
 int cli_welch_option(cli_welch *w, const char *cmd, int c, const char *arg);
 /* Cross-checks after the loop (noverlap < nperseg <= nfft): 0 or CLI_EX_USAGE (printed). */
 int cli_welch_check(const cli_welch *w, const char *cmd);
-/* Fill the automatic values for sample rate fs [Hz]. */
-void cli_welch_settle(cli_welch *w, double fs);
+/* The library's PSD consumer settings for these options. */
+void cli_welch_consumer_config(const cli_welch *w, pw_psd_consumer_config *cfg);
 
 /* ---- Sperling options (ride, resonance, analyze) -------------------------------------- */
 
@@ -284,53 +279,17 @@ int cli_ride_channels(const char *cmd, const cli_input *in, const cli_channel_ar
                       const pw_campaign *campaign, const size_t *all, size_t n_all, int strict,
                       size_t *channels, size_t *pos, pw_ride_direction *dirs, size_t *n);
 
-/* Order run indices by months since re-profiling, unknown last, stable (growth tables). */
-void cli_order_runs_by_months(const pw_campaign *campaign, size_t *runs, size_t n);
+/* ---- One pass over each run (the library's pw_stream) ------------------------------------- */
 
-/* ---- One pass over a run: reader -> chunks -> consumers (stages.c) --------------------- */
+/* A stream with the default settings (read-ahead thread, parse workers): 0 or an exit code. */
+int cli_stream_create(pw_context *ctx, pw_stream **out);
 
-/* Frames per read: large enough that per-chunk overhead vanishes against parsing, small
- * enough that the buffers stay in L2 (8192 x 5 channels x 8 B = 320 KiB). */
-#define CLI_READ_FRAMES 8192
-
-typedef struct {
-    const pw_campaign *campaign;
-    size_t run;             /* campaign run index */
-    size_t slot;            /* position among the selected runs */
-    const size_t *channels; /* campaign channel indices read, in reader order */
-    size_t n_ch;
-    double fs;               /* [Hz], known at begin */
-    size_t samples;          /* frames delivered, final at end */
-    pw_ingest_report report; /* ingest report, filled at end */
-} cli_run;
-
-typedef struct {
-    const double *acc;        /* nf x n_ch, row-major [m/s^2] (reader order) */
-    const double *const *col; /* n_ch columns of nf values (only for stages with planar) */
-    const double *speed_mps;  /* nf values, NaN without speed */
-    const double *time_s;     /* nf values */
-    size_t nf, n_ch;
-} cli_chunk;
-
-/* A consumer of the chunks of a run. Embed it as the first member of a concrete stage.
- * Each callback returns 0 or an exit code (after printing the error). */
-typedef struct cli_stage cli_stage;
-struct cli_stage {
-    int (*begin)(cli_stage *st, pw_context *ctx, const cli_run *run);
-    int (*push)(cli_stage *st, pw_context *ctx, const cli_chunk *chunk);
-    int (*end)(cli_stage *st, pw_context *ctx, const cli_run *run);
-    int planar; /* 1: needs chunk->col (de-interleaved once per chunk for all stages) */
-};
-
-/* Stream run `run->run` (run->campaign, run->channels, run->n_ch, run->slot set by the
- * caller) once through the stages; fills run->fs, samples and report. */
-int cli_stream_run(pw_context *ctx, cli_run *run, cli_stage *const *stages, size_t n_stages);
-
-/* The same for runs[0..n_runs) (slot = position), with progress "LABEL" when n_runs > 1;
- * info[] (n_runs, may be NULL) receives each run's cli_run. */
-int cli_stream_runs(pw_context *ctx, const pw_campaign *campaign, const size_t *runs, size_t n_runs,
-                    const size_t *channels, size_t n_ch, cli_stage *const *stages, size_t n_stages,
-                    const char *label, cli_run *info);
+/* Read runs[0..n_runs) (slot = position) through the stream's consumers, with progress
+ * "LABEL" when n_runs > 1; info[] (n_runs, may be NULL) receives each run's pw_stream_run.
+ * 0 or an exit code (the error printed). */
+int cli_stream_runs(pw_context *ctx, pw_stream *stream, const pw_campaign *campaign,
+                    const size_t *runs, size_t n_runs, const size_t *channels, size_t n_ch,
+                    const char *label, pw_stream_run *info);
 
 /* Parse a polygon term ORDER:DEPTH_MM[:PHASE_DEG] (integer order >= 1, depth >= 0) into SI
  * (depth [m], phase [rad]); prints a usage error for `cmd` and returns CLI_EX_USAGE on bad

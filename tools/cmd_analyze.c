@@ -233,13 +233,10 @@ int cmd_analyze(int argc, char **argv)
     size_t ride_ch[CLI_MAX_CHANNELS], ride_pos[CLI_MAX_CHANNELS], n_ride = 0;
     pw_ride_direction dirs[CLI_MAX_CHANNELS];
     size_t *windows = NULL;
-    cli_ride_stat *summary = NULL;
-    cli_psd_stage ps;
-    memset(&ps, 0, sizeof ps);
-    cli_sperling_stage ss;
-    memset(&ss, 0, sizeof ss);
-    cli_ride_rows rows;
-    memset(&rows, 0, sizeof rows);
+    pw_ride_stat *summary = NULL;
+    pw_stream *stream = NULL;
+    pw_psd_consumer *ps = NULL;
+    pw_ride_consumer *ride = NULL;
     cli_spectra spectra;
     memset(&spectra, 0, sizeof spectra);
     file_list *files = calloc(1, sizeof *files);
@@ -251,7 +248,7 @@ int cmd_analyze(int argc, char **argv)
     pw_campaign *campaign = sel.campaign;
     size_t *runs = sel.runs, *all = sel.channels;
     size_t n_runs = sel.n_runs, n_all = sel.n_ch;
-    cli_run *info = sel.info;
+    pw_stream_run *info = sel.info;
     if (n_runs > MAX_RUNS) {
         rc = cli_usage_error(CMD, "%zu runs: at most %d in one analysis (use --run NAME)", n_runs,
                              MAX_RUNS);
@@ -268,7 +265,7 @@ int cmd_analyze(int argc, char **argv)
         goto done;
     }
     /* Growth needs the runs in wear order; per-run files do not care. */
-    cli_order_runs_by_months(campaign, runs, n_runs);
+    pw_campaign_order_runs(campaign, runs, n_runs);
     if ((rc = cli_ride_channels(CMD, &in, &ca, campaign, all, n_all, 0, ride_ch, ride_pos, dirs,
                                 &n_ride)) != 0) {
         goto done;
@@ -282,61 +279,65 @@ int cmd_analyze(int argc, char **argv)
         goto done;
     }
 
-    cli_psd_stage_init(&ps, CMD, "runs compared by peaks", &welch, n_runs, n_all);
-    rows.n_ch = n_ride;
-    rows.run = 0; /* one run per ride table: every row is slot 0 of its own table */
-    cli_sperling_stage_init(&ss, CMD, &scfg, dirs, ride_pos, n_ride, cli_ride_on_window, &rows);
-    cli_stage *stages[] = {&ps.base, &ss.base};
-    size_t n_stages = n_ride ? 2 : 1;
+    /* The consumers of the one read per run: the PSD of every channel, the ride index of the
+     * vertical/lateral ones (picked out of the same frames). */
+    if ((rc = cli_stream_create(ctx, &stream)) != 0 ||
+        (rc = cli_psd_consumer(ctx, &welch, n_runs, n_all, stream, &ps)) != 0 ||
+        (n_ride && (rc = cli_ride_consumer(ctx, &scfg, dirs, ride_pos, n_ride, NULL, NULL, stream,
+                                           &ride)) != 0)) {
+        goto done;
+    }
 
     for (size_t r = 0; r < n_runs && rc == 0; r++) {
         const pw_run_info *ri = pw_campaign_run(campaign, runs[r]);
-        memset(&info[r], 0, sizeof info[r]);
-        info[r].campaign = campaign;
-        info[r].run = runs[r];
-        info[r].slot = r;
-        info[r].channels = all;
-        info[r].n_ch = n_all;
-        if ((rc = cli_stream_run(ctx, &info[r], stages, n_stages)) != 0) {
+        /* Slot r: the PSD consumer keeps every run's spectra for the growth table. */
+        if (pw_stream_execute(stream, campaign, runs[r], r, all, n_all, &info[r]) != PW_OK) {
+            rc = cli_report(ctx);
             break;
         }
-        const double *pxx = cli_psd_stage_pxx(&ps, r, 0);
+        const double *freq = pw_psd_consumer_freq(ps), *pxx = pw_psd_consumer_pxx(ps, r, 0);
+        size_t nbins = pw_psd_consumer_bins(ps);
         file_name(path, sizeof path, outdir, "psd", ri->name, "csv");
-        rc =
-            cli_psd_write_csv(ctx, path, campaign, runs + r, 1, all, n_all, ps.freq, pxx, ps.nbins);
+        rc = cli_psd_write_csv(ctx, path, campaign, runs + r, 1, all, n_all, freq, pxx, nbins);
         file_add(files, path);
         if (rc == 0 && plots) {
             file_name(plot, sizeof plot, outdir, "psd", ri->name, "png");
-            rc = cli_psd_plot(ctx, plot, campaign, runs + r, 1, all, n_all, ps.freq, pxx, ps.nbins,
-                              ps.fs, &welch.cfg);
+            rc = cli_psd_plot(ctx, plot, campaign, runs + r, 1, all, n_all, freq, pxx, nbins,
+                              pw_psd_consumer_fs(ps), pw_psd_consumer_settings(ps));
             file_add(files, plot);
         }
-        windows[r] = rows.n;
+        size_t n_rows = 0;
+        const pw_ride_row *rows = ride ? pw_ride_consumer_rows(ride, &n_rows) : NULL;
+        windows[r] = n_rows;
         if (rc == 0 && n_ride) {
             for (size_t k = 0; k < n_ride; k++) {
-                summary[r * n_ride + k] = cli_ride_summary(&rows, 0, k);
+                summary[r * n_ride + k] = pw_ride_rows_summary(rows, n_rows, r, k);
             }
             file_name(path, sizeof path, outdir, "ride", ri->name, "csv");
-            rc = cli_ride_write_csv(ctx, path, campaign, runs + r, 1, ride_ch, n_ride, &rows);
+            rc =
+                cli_ride_write_csv(ctx, path, campaign, runs + r, 1, ride_ch, n_ride, rows, n_rows);
             file_add(files, path);
-            if (rc == 0 && plots && rows.n > 0) {
+            if (rc == 0 && plots && n_rows > 0) {
                 file_name(plot, sizeof plot, outdir, "ride", ri->name, "png");
-                rc = cli_ride_plot(ctx, plot, campaign, runs + r, 1, ride_ch, n_ride, &rows, &scfg);
+                rc = cli_ride_plot(ctx, plot, campaign, runs + r, 1, ride_ch, n_ride, rows, n_rows,
+                                   &scfg);
                 file_add(files, plot);
             }
         }
-        cli_ride_rows_free(&rows);
+        if (ride) {
+            pw_ride_consumer_clear(ride); /* one ride table per run */
+        }
         /* Peaks of this run now; the growth table needs all runs' peaks (not their PSDs). */
         size_t first = spectra.n, n_peaks = 0;
-        spectra.freq = ps.freq;
-        spectra.nbins = ps.nbins;
-        spectra.welch = welch.cfg;
+        spectra.freq = freq;
+        spectra.nbins = nbins;
+        spectra.welch = *pw_psd_consumer_settings(ps);
         spectra.welch_known = 1;
         for (size_t k = 0; k < n_all && rc == 0; k++) {
             rc = cli_spectra_add(&spectra, ri->name, pw_campaign_channel(campaign, all[k])->name,
-                                 ri->months_since_reprofiling, r, cli_psd_stage_pxx(&ps, r, k));
+                                 ri->months_since_reprofiling, r, pw_psd_consumer_pxx(ps, r, k));
             if (rc == 0) {
-                spectra.sp[spectra.n - 1].segments = ps.segments[r];
+                spectra.sp[spectra.n - 1].segments = pw_psd_consumer_segments(ps, r);
                 spectra.sp[spectra.n - 1].unit = pw_campaign_channel(campaign, all[k])->unit;
             }
         }
@@ -355,26 +356,27 @@ int cmd_analyze(int argc, char **argv)
             fprintf(stderr,
                     "polywear: analyze: run %s (%zu/%zu): %zu samples at %.6g Hz, %zu PSD "
                     "segments x %zu channels, %zu ride windows x %zu channels, %zu peaks\n",
-                    ri->name, r + 1, n_runs, info[r].samples, info[r].fs, ps.segments[r], n_all,
-                    windows[r], n_ride, n_peaks);
+                    ri->name, r + 1, n_runs, info[r].samples, info[r].fs_hz,
+                    pw_psd_consumer_segments(ps, r), n_all, windows[r], n_ride, n_peaks);
         }
     }
     if (rc != 0) {
         goto done;
     }
-    double df = ps.nbins > 1 ? ps.freq[1] - ps.freq[0] : 0;
-    if (isnan(po.tol_hz)) {
-        po.tol_hz = 2.0 * df;
-    }
+    size_t nbins = pw_psd_consumer_bins(ps);
+    const double *freq = pw_psd_consumer_freq(ps);
+    double df = nbins > 1 ? freq[1] - freq[0] : 0;
+    double tol_hz = pw_peak_search_tolerance_hz(&po, df);
     if (n_runs >= 2) {
         snprintf(path, sizeof path, "%s/peak-growth.csv", outdir);
-        if ((rc = cli_peaks_growth(ctx, path, &spectra, po.tol_hz, po.tol_rel, NULL)) != 0) {
+        if ((rc = cli_peaks_growth(ctx, path, &spectra, tol_hz, po.match_tolerance_rel, NULL)) !=
+            0) {
             goto done;
         }
         file_add(files, path);
     }
     if (cli_verbosity >= 1) {
-        cli_ride_stat worst = {0, 0, NAN, -1};
+        pw_ride_stat worst = {0, 0, NAN, -1};
         size_t wr = 0, wk = 0;
         for (size_t i = 0; i < n_runs * n_ride; i++) {
             if (summary[i].n && summary[i].max > worst.max) {
@@ -408,8 +410,8 @@ int cmd_analyze(int argc, char **argv)
     }
     fprintf(y, "]  # by months since re-profiling\n");
     if (nest_begin(&mem, &buf, &len) == 0) {
-        cli_psd_settings(mem, &in, campaign, runs, n_runs, all, n_all, &welch, ps.fs, info,
-                         ps.segments, NULL);
+        cli_psd_settings(mem, &in, campaign, runs, n_runs, all, n_all, pw_psd_consumer_settings(ps),
+                         welch.nperseg_auto, pw_psd_consumer_fs(ps), info, ps, NULL);
         nest_end(y, "psd", mem, &buf);
     }
     if (n_ride && nest_begin(&mem, &buf, &len) == 0) {
@@ -418,7 +420,7 @@ int cmd_analyze(int argc, char **argv)
         fprintf(mem, "summary:  # per run and channel: Wz over the windows\n");
         for (size_t r = 0; r < n_runs; r++) {
             for (size_t k = 0; k < n_ride; k++) {
-                const cli_ride_stat *st = &summary[r * n_ride + k];
+                const pw_ride_stat *st = &summary[r * n_ride + k];
                 if (!st->n) {
                     continue;
                 }
@@ -433,14 +435,14 @@ int cmd_analyze(int argc, char **argv)
         nest_end(y, "ride", mem, &buf);
     }
     if (nest_begin(&mem, &buf, &len) == 0) {
-        cli_peaks_settings(mem, &po, df, ps.nbins ? ps.freq[ps.nbins - 1] : 0);
+        cli_peaks_settings(mem, &po, df, nbins ? freq[nbins - 1] : 0, tol_hz);
         cli_peaks_thresholds(mem, &spectra);
         fprintf(mem, "top_peaks_per_spectrum: %zu\ntop:  # most prominent first\n", top);
         for (size_t i = 0; i < spectra.n; i++) {
             write_top_peaks(mem, &spectra.sp[i], top);
         }
         if (n_runs >= 2) {
-            rc = cli_peaks_growth(ctx, NULL, &spectra, po.tol_hz, po.tol_rel, mem);
+            rc = cli_peaks_growth(ctx, NULL, &spectra, tol_hz, po.match_tolerance_rel, mem);
         }
         nest_end(y, "peaks", mem, &buf);
     }
@@ -452,9 +454,9 @@ int cmd_analyze(int argc, char **argv)
     rc = rc ? rc : rc2;
 done:;
     size_t n_written = files ? files->n + 1 : 0; /* + analysis.yaml */
-    cli_sperling_stage_free(&ss);
-    cli_psd_stage_free(&ps);
-    cli_ride_rows_free(&rows);
+    pw_ride_consumer_destroy(ride);
+    pw_psd_consumer_destroy(ps);
+    pw_stream_destroy(stream);
     cli_spectra_free(&spectra);
     free(summary);
     free(files);

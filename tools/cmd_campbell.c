@@ -254,7 +254,6 @@ done:
 /* The map and the order spectrum of one channel as one stream consumer; both are created
  * with the first run's sample rate and broken (not reset) between runs. */
 typedef struct {
-    cli_stage base;
     pw_campbell_config *cc;
     pw_order_config *oc;
     size_t nperseg;
@@ -263,43 +262,36 @@ typedef struct {
     double fs_all, vmax_seen;
 } campbell_stage;
 
-static int campbell_begin(cli_stage *base, pw_context *ctx, const cli_run *run)
+static pw_status campbell_begin(void *user, pw_context *ctx, const pw_stream_run *run)
 {
-    campbell_stage *st = (campbell_stage *)base;
-    double fs = run->fs;
+    campbell_stage *st = user;
+    double fs = run->fs_hz;
     if (!st->cb) {
         st->fs_all = fs;
         st->cc->nperseg = st->nperseg ? st->nperseg : pow2_for_resolution(fs, 1.0);
-        if (pw_campbell_create(ctx, st->cc, fs, &st->cb) != PW_OK ||
-            pw_order_spectrum_create(ctx, st->oc, fs, &st->os) != PW_OK) {
-            return cli_report(ctx);
-        }
-        return 0;
+        pw_status rc = pw_campbell_create(ctx, st->cc, fs, &st->cb);
+        return rc == PW_OK ? pw_order_spectrum_create(ctx, st->oc, fs, &st->os) : rc;
     }
-    if (fabs(fs - st->fs_all) > CLI_FS_SHARE_TOLERANCE * st->fs_all) {
-        fprintf(stderr,
-                "polywear: %s: error: run '%s' is sampled at %.10g Hz, the first at %.10g "
-                "Hz (use --run NAME)\n",
-                pw_campaign_path(run->campaign), pw_campaign_run(run->campaign, run->run)->name, fs,
-                st->fs_all);
-        return CLI_EX_DATAERR;
+    if (fabs(fs - st->fs_all) > PW_FS_SHARE_TOLERANCE * st->fs_all) {
+        return pw_context_set_error(ctx, PW_EDATA, pw_campaign_path(run->campaign),
+                                    "run '%s' is sampled at %.10g Hz, the first at %.10g Hz "
+                                    "(use --run NAME)",
+                                    pw_campaign_run(run->campaign, run->run)->name, fs, st->fs_all);
     }
     pw_campbell_break(st->cb);
     pw_order_spectrum_break(st->os);
-    return 0;
+    return PW_OK;
 }
 
-static int campbell_push(cli_stage *base, pw_context *ctx, const cli_chunk *ch)
+static pw_status campbell_push(void *user, pw_context *ctx, const pw_stream_chunk *ch)
 {
-    campbell_stage *st = (campbell_stage *)base;
-    for (size_t i = 0; i < ch->nf; i++) {
+    (void)ctx;
+    campbell_stage *st = user;
+    for (size_t i = 0; i < ch->n_frames; i++) {
         st->vmax_seen = ch->speed_mps[i] > st->vmax_seen ? ch->speed_mps[i] : st->vmax_seen;
     }
-    if (pw_campbell_push(st->cb, ch->acc, ch->speed_mps, ch->nf) != PW_OK ||
-        pw_order_spectrum_push(st->os, ch->acc, ch->speed_mps, ch->nf) != PW_OK) {
-        return cli_report(ctx);
-    }
-    return 0;
+    pw_status rc = pw_campbell_push(st->cb, ch->acc, ch->speed_mps, ch->n_frames);
+    return rc == PW_OK ? pw_order_spectrum_push(st->os, ch->acc, ch->speed_mps, ch->n_frames) : rc;
 }
 
 int cmd_campbell(int argc, char **argv)
@@ -500,11 +492,18 @@ int cmd_campbell(int argc, char **argv)
     oc.samples_per_rev = spr;
     oc.revs_per_segment = revs;
     oc.min_speed_mps = min_speed_kmh / 3.6;
-    campbell_stage st = {
-        {campbell_begin, campbell_push, NULL, 0}, &cc, &oc, nperseg, NULL, NULL, 0, 0};
-    cli_stage *stages[] = {&st.base};
-    rc = cli_stream_runs(ctx, campaign, runs, n_runs, &ch, 1, stages, 1, "campbell: reading runs",
-                         NULL);
+    campbell_stage st = {&cc, &oc, nperseg, NULL, NULL, 0, 0};
+    static const pw_stream_consumer campbell_fns = {campbell_begin, campbell_push, NULL, 0};
+    pw_stream *stream = NULL;
+    rc = cli_stream_create(ctx, &stream);
+    if (rc == 0 && pw_stream_add_consumer(stream, &campbell_fns, &st) != PW_OK) {
+        rc = cli_report(ctx);
+    }
+    if (rc == 0) {
+        rc = cli_stream_runs(ctx, stream, campaign, runs, n_runs, &ch, 1, "campbell: reading runs",
+                             NULL);
+    }
+    pw_stream_destroy(stream);
     cb = st.cb;
     os = st.os;
     fs_all = st.fs_all;

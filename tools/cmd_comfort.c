@@ -65,7 +65,7 @@ typedef struct {
     size_t sel[3]; /* indices into the selected channel list */
     pw_comfort_axis axis[3];
     pw_comfort *cm;
-    double *buf; /* CLI_READ_FRAMES x n */
+    double *buf; /* PW_STREAM_DEFAULT_FRAMES x n */
 } group;
 
 typedef struct {
@@ -127,8 +127,6 @@ static pw_status on_zone(void *user, const pw_comfort_zone *z)
 
 /* All position groups of a run as one stream consumer: each group gathers its axes. */
 typedef struct {
-    cli_stage base;
-    pw_context *ctx;
     const pw_comfort_config *cfg;
     group *groups;
     group_user *gusers;
@@ -136,46 +134,50 @@ typedef struct {
     sink *s;
 } comfort_stage;
 
-static int comfort_begin(cli_stage *base, pw_context *ctx, const cli_run *run)
+static pw_status comfort_begin(void *user, pw_context *ctx, const pw_stream_run *run)
 {
-    comfort_stage *st = (comfort_stage *)base;
+    comfort_stage *st = user;
     st->s->run = run->slot;
     for (size_t g = 0; g < st->n_groups; g++) {
         group *gr = &st->groups[g];
         st->gusers[g] = (group_user){st->s, g};
-        if (pw_comfort_create(ctx, st->cfg, run->fs, gr->n, gr->axis, on_block, on_zone,
-                              &st->gusers[g], &gr->cm) != PW_OK) {
-            return cli_report(ctx);
+        pw_status rc = pw_comfort_create(ctx, st->cfg, run->fs_hz, gr->n, gr->axis, on_block,
+                                         on_zone, &st->gusers[g], &gr->cm);
+        if (rc != PW_OK) {
+            return rc;
         }
     }
-    return 0;
+    return PW_OK;
 }
 
-static int comfort_push(cli_stage *base, pw_context *ctx, const cli_chunk *ch)
+static pw_status comfort_push(void *user, pw_context *ctx, const pw_stream_chunk *ch)
 {
-    comfort_stage *st = (comfort_stage *)base;
+    (void)ctx;
+    comfort_stage *st = user;
     for (size_t g = 0; g < st->n_groups; g++) {
         group *gr = &st->groups[g];
-        for (size_t i = 0; i < ch->nf; i++) {
+        for (size_t i = 0; i < ch->n_frames; i++) {
             for (size_t j = 0; j < gr->n; j++) {
-                gr->buf[i * gr->n + j] = ch->acc[i * ch->n_ch + gr->sel[j]];
+                gr->buf[i * gr->n + j] = ch->acc[i * ch->n_channels + gr->sel[j]];
             }
         }
-        if (pw_comfort_push(gr->cm, gr->buf, ch->speed_mps, ch->time_s, ch->nf) != PW_OK) {
-            return cli_report(ctx);
+        pw_status rc = pw_comfort_push(gr->cm, gr->buf, ch->speed_mps, ch->time_s, ch->n_frames);
+        if (rc != PW_OK) {
+            return rc;
         }
     }
-    return 0;
+    return PW_OK;
 }
 
-static int comfort_end(cli_stage *base, pw_context *ctx, const cli_run *run)
+static pw_status comfort_end(void *user, pw_context *ctx, const pw_stream_run *run)
 {
     (void)run;
-    comfort_stage *st = (comfort_stage *)base;
-    int rc = 0;
+    (void)ctx;
+    comfort_stage *st = user;
+    pw_status rc = PW_OK;
     for (size_t g = 0; g < st->n_groups; g++) {
-        if (rc == 0 && pw_comfort_finish(st->groups[g].cm) != PW_OK) {
-            rc = cli_report(ctx);
+        if (rc == PW_OK) {
+            rc = pw_comfort_finish(st->groups[g].cm);
         }
         pw_comfort_destroy(st->groups[g].cm);
         st->groups[g].cm = NULL;
@@ -296,7 +298,7 @@ int cmd_comfort(int argc, char **argv)
     const pw_campaign *campaign = selection.campaign;
     const size_t *runs = selection.runs, *all = selection.channels;
     size_t n_runs = selection.n_runs, n_all = selection.n_ch;
-    cli_run *info = selection.info;
+    pw_stream_run *info = selection.info;
     /* Group the channels into positions. */
     for (size_t k = 0; k < n_all; k++) {
         const pw_channel_info *ch = pw_campaign_channel(campaign, all[k]);
@@ -355,7 +357,7 @@ int cmd_comfort(int argc, char **argv)
     }
     int oom = 0;
     for (size_t g = 0; g < n_groups; g++) {
-        groups[g].buf = malloc(CLI_READ_FRAMES * groups[g].n * sizeof(double));
+        groups[g].buf = malloc(PW_STREAM_DEFAULT_FRAMES * groups[g].n * sizeof(double));
         oom |= !groups[g].buf;
     }
     if (oom) {
@@ -363,14 +365,21 @@ int cmd_comfort(int argc, char **argv)
         rc = CLI_EX_SOFTWARE;
         goto done;
     }
-    comfort_stage cs = {
-        {comfort_begin, comfort_push, comfort_end, 0}, ctx, &cfg, groups, gusers, n_groups, &s};
-    cli_stage *stages[] = {&cs.base};
-    rc = cli_stream_runs(ctx, campaign, runs, n_runs, sel, n_sel, stages, 1, CMD, info);
+    comfort_stage cs = {&cfg, groups, gusers, n_groups, &s};
+    static const pw_stream_consumer comfort_fns = {comfort_begin, comfort_push, comfort_end, 0};
+    pw_stream *stream = NULL;
+    rc = cli_stream_create(ctx, &stream);
+    if (rc == 0 && pw_stream_add_consumer(stream, &comfort_fns, &cs) != PW_OK) {
+        rc = cli_report(ctx);
+    }
+    if (rc == 0) {
+        rc = cli_stream_runs(ctx, stream, campaign, runs, n_runs, sel, n_sel, CMD, info);
+    }
+    pw_stream_destroy(stream);
     if (rc != 0) {
         goto done;
     }
-    fs = info[n_runs - 1].fs;
+    fs = info[n_runs - 1].fs_hz;
 
     pw_output *out = NULL;
     if (cli_output_open(ctx, output, &out) != PW_OK) {

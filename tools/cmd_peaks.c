@@ -343,8 +343,8 @@ static int load_psd_table(pw_context *ctx, const cli_input *in, cli_spectra *s, 
 }
 
 /* Welch PSD of every selected channel of every selected run, runs ordered by months. */
-static int compute_psds(pw_context *ctx, const cli_input *in, cli_psd_stage *ps, cli_spectra *s,
-                        pw_campaign **campaign_out)
+static int compute_psds(pw_context *ctx, const cli_input *in, const cli_welch *welch,
+                        pw_psd_consumer **ps_out, cli_spectra *s, pw_campaign **campaign_out)
 {
     pw_campaign *campaign = NULL;
     if (cli_open_campaign(ctx, in, &campaign) != PW_OK) {
@@ -356,27 +356,35 @@ static int compute_psds(pw_context *ctx, const cli_input *in, cli_psd_stage *ps,
         cli_select_channels(ctx, in, campaign, channels, CLI_MAX_CHANNELS, &n_ch) != PW_OK) {
         return cli_report(ctx);
     }
-    cli_order_runs_by_months(campaign, runs, n_runs);
-    ps->n_slots = n_runs ? n_runs : 1;
-    ps->n_ch = n_ch;
-    cli_stage *stages[] = {&ps->base};
-    int rc = cli_stream_runs(ctx, campaign, runs, n_runs, channels, n_ch, stages, 1,
+    pw_campaign_order_runs(campaign, runs, n_runs);
+    pw_stream *stream = NULL;
+    int rc = cli_stream_create(ctx, &stream);
+    if (rc == 0) {
+        rc = cli_psd_consumer(ctx, welch, n_runs, n_ch, stream, ps_out);
+    }
+    if (rc == 0) {
+        rc = cli_stream_runs(ctx, stream, campaign, runs, n_runs, channels, n_ch,
                              "peaks: reading runs", NULL);
-    s->freq = ps->freq;
-    s->nbins = ps->nbins;
+    }
+    pw_stream_destroy(stream);
+    pw_psd_consumer *ps = *ps_out;
+    if (rc == 0) {
+        s->freq = pw_psd_consumer_freq(ps);
+        s->nbins = pw_psd_consumer_bins(ps);
+    }
     for (size_t r = 0; r < n_runs && rc == 0; r++) {
         const pw_run_info *ri = pw_campaign_run(campaign, runs[r]);
         for (size_t c = 0; c < n_ch && rc == 0; c++) {
             rc = cli_spectra_add(s, ri->name, pw_campaign_channel(campaign, channels[c])->name,
-                                 ri->months_since_reprofiling, r, cli_psd_stage_pxx(ps, r, c));
+                                 ri->months_since_reprofiling, r, pw_psd_consumer_pxx(ps, r, c));
             if (rc == 0) {
-                s->sp[s->n - 1].segments = ps->segments[r];
+                s->sp[s->n - 1].segments = pw_psd_consumer_segments(ps, r);
                 s->sp[s->n - 1].unit = pw_campaign_channel(campaign, channels[c])->unit;
             }
         }
     }
-    if (rc == 0) {
-        s->welch = ps->welch->cfg;
+    if (rc == 0 && pw_psd_consumer_settings(ps)) {
+        s->welch = *pw_psd_consumer_settings(ps);
         s->welch_known = 1;
     }
     return rc;
@@ -448,8 +456,7 @@ int cmd_peaks(int argc, char **argv)
     }
     cli_spectra s;
     memset(&s, 0, sizeof s);
-    cli_psd_stage ps;
-    cli_psd_stage_init(&ps, CMD, "runs compared by peaks", &welch, 1, 0);
+    pw_psd_consumer *ps = NULL;
     pw_table *table = NULL;
     double *table_freq = NULL;
     pw_campaign *campaign = NULL;
@@ -465,7 +472,7 @@ int cmd_peaks(int argc, char **argv)
         }
         rc = load_psd_table(ctx, &in, &s, &table, &table_freq, side);
     } else {
-        rc = compute_psds(ctx, &in, &ps, &s, &campaign);
+        rc = compute_psds(ctx, &in, &welch, &ps, &s, &campaign);
     }
     if (!rc && campaign) {
         /* The run CSVs are inputs too (known once the campaign is open; nothing written yet). */
@@ -480,9 +487,7 @@ int cmd_peaks(int argc, char **argv)
         rc = cli_spectra_find_peaks(ctx, &s, 0, &po, in.path);
     }
     double df = s.nbins > 1 ? s.freq[1] - s.freq[0] : 0;
-    if (isnan(po.tol_hz)) {
-        po.tol_hz = 2.0 * df;
-    }
+    double tol_hz = pw_peak_search_tolerance_hz(&po, df);
     if (!rc) {
         rc = cli_peaks_write(ctx, out_path, &s, 0, s.n);
     }
@@ -491,14 +496,15 @@ int cmd_peaks(int argc, char **argv)
             cli_warn("--growth needs at least two runs; %zu selected: growth table not written",
                      n_runs);
         } else {
-            rc = cli_peaks_growth(ctx, growth_path, &s, po.tol_hz, po.tol_rel, NULL);
+            rc = cli_peaks_growth(ctx, growth_path, &s, tol_hz, po.match_tolerance_rel, NULL);
         }
     }
     if (!rc) {
         cli_sidecar *sc = cli_sidecar_open(ctx, out_path, CMD, argc, argv);
         if (sc) {
             FILE *f = cli_sidecar_file(sc);
-            const pw_psd_config *wcfg = &welch.cfg;
+            const pw_psd_config *wcfg =
+                ps && pw_psd_consumer_settings(ps) ? pw_psd_consumer_settings(ps) : &welch.cfg;
             fprintf(f, "input: \"%s\"\n", in.path);
             fprintf(f, "input_kind: %s\n", is_table ? "psd_table" : "measurements");
             if (is_table) {
@@ -516,11 +522,12 @@ int cmd_peaks(int argc, char **argv)
                 fprintf(f,
                         "welch: {fs_hz: %.17g, nperseg: %zu, nperseg_source: %s, noverlap: "
                         "%zu, nfft: %zu, window: %s, detrend: %s, average: %s}\n",
-                        ps.fs, wcfg->nperseg, welch.nperseg_auto ? "automatic" : "option",
-                        wcfg->noverlap, wcfg->nfft, pw_window_name(wcfg->window),
-                        pw_detrend_name(wcfg->detrend), pw_average_name(wcfg->average));
+                        pw_psd_consumer_fs(ps), wcfg->nperseg,
+                        welch.nperseg_auto ? "automatic" : "option", wcfg->noverlap, wcfg->nfft,
+                        pw_window_name(wcfg->window), pw_detrend_name(wcfg->detrend),
+                        pw_average_name(wcfg->average));
             }
-            cli_peaks_settings(f, &po, df, s.nbins ? s.freq[s.nbins - 1] : 0);
+            cli_peaks_settings(f, &po, df, s.nbins ? s.freq[s.nbins - 1] : 0, tol_hz);
             cli_peaks_thresholds(f, &s);
             fprintf(f, "runs_order: [");
             for (size_t ro = 0; ro < n_runs; ro++) {
@@ -535,7 +542,7 @@ int cmd_peaks(int argc, char **argv)
             fprintf(f, "growth_table: %s%s%s\n", growth_path ? "\"" : "",
                     growth_path ? growth_path : "null", growth_path ? "\"" : "");
             if (n_runs >= 2) {
-                rc = cli_peaks_growth(ctx, NULL, &s, po.tol_hz, po.tol_rel, f);
+                rc = cli_peaks_growth(ctx, NULL, &s, tol_hz, po.match_tolerance_rel, f);
             }
             int rc2 = cli_sidecar_close(ctx, sc);
             rc = rc ? rc : rc2;
@@ -545,7 +552,7 @@ int cmd_peaks(int argc, char **argv)
     }
     cli_spectra_free(&s);
     free(side);
-    cli_psd_stage_free(&ps);
+    pw_psd_consumer_destroy(ps);
     free(table_freq);
     pw_table_destroy(table);
     pw_campaign_destroy(campaign);

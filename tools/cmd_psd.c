@@ -106,8 +106,8 @@ int cmd_psd(int argc, char **argv)
         return rc;
     }
     cli_selection sel;
-    cli_psd_stage ps;
-    memset(&ps, 0, sizeof ps);
+    pw_stream *stream = NULL;
+    pw_psd_consumer *ps = NULL;
     const char *outs[] = {output, plot_path};
     if ((rc = cli_select(ctx, CMD, &in, outs, 2, &sel)) != 0) {
         goto done;
@@ -115,22 +115,26 @@ int cmd_psd(int argc, char **argv)
     const pw_campaign *campaign = sel.campaign;
     const size_t *runs = sel.runs, *channels = sel.channels;
     size_t n_runs = sel.n_runs, n_ch = sel.n_ch;
-    cli_run *info = sel.info;
+    pw_stream_run *info = sel.info;
     if (n_ch == 0) {
         fprintf(stderr, "polywear: %s: error: no channel to process\n", in.path);
         rc = CLI_EX_DATAERR;
         goto done;
     }
-    cli_psd_stage_init(&ps, CMD, "runs in one table", &welch, n_runs, n_ch);
-    cli_stage *stages[] = {&ps.base};
-    rc = cli_stream_runs(ctx, campaign, runs, n_runs, channels, n_ch, stages, 1, CMD, info);
-    if (rc == 0) {
-        rc = cli_psd_write_csv(ctx, output, campaign, runs, n_runs, channels, n_ch, ps.freq, ps.pxx,
-                               ps.nbins);
+    if ((rc = cli_stream_create(ctx, &stream)) != 0 ||
+        (rc = cli_psd_consumer(ctx, &welch, n_runs, n_ch, stream, &ps)) != 0 ||
+        (rc = cli_stream_runs(ctx, stream, campaign, runs, n_runs, channels, n_ch, CMD, info)) !=
+            0) {
+        goto done;
     }
+    const double *freq = pw_psd_consumer_freq(ps), *pxx = pw_psd_consumer_pxx(ps, 0, 0);
+    size_t nbins = pw_psd_consumer_bins(ps);
+    double fs = pw_psd_consumer_fs(ps);
+    const pw_psd_config *wcfg = pw_psd_consumer_settings(ps);
+    rc = cli_psd_write_csv(ctx, output, campaign, runs, n_runs, channels, n_ch, freq, pxx, nbins);
     if (rc == 0 && plot_path) {
-        rc = cli_psd_plot(ctx, plot_path, campaign, runs, n_runs, channels, n_ch, ps.freq, ps.pxx,
-                          ps.nbins, ps.fs, &welch.cfg);
+        rc = cli_psd_plot(ctx, plot_path, campaign, runs, n_runs, channels, n_ch, freq, pxx, nbins,
+                          fs, wcfg);
     }
     /* Sidecars after the data: a sidecar never describes a file that was not written. */
     const char *sidecar_for[2] = {output, plot_path};
@@ -143,12 +147,13 @@ int cmd_psd(int argc, char **argv)
             rc = CLI_EX_CANTCREAT;
             break;
         }
-        cli_psd_settings(cli_sidecar_file(sc), &in, campaign, runs, n_runs, channels, n_ch, &welch,
-                         ps.fs, info, ps.segments, plot_path);
+        cli_psd_settings(cli_sidecar_file(sc), &in, campaign, runs, n_runs, channels, n_ch, wcfg,
+                         welch.nperseg_auto, fs, info, ps, plot_path);
         rc = cli_sidecar_close(ctx, sc);
     }
 done:
-    cli_psd_stage_free(&ps);
+    pw_psd_consumer_destroy(ps);
+    pw_stream_destroy(stream);
     cli_selection_free(&sel);
     rc = cli_outputs_end(ctx, rc);
     pw_context_destroy(ctx);

@@ -415,13 +415,21 @@ int cmd_resonance(int argc, char **argv)
         sinks[r].ctx = ctx;
         sinks[r].band_lo = cfg.band_lo_hz;
         sinks[r].band_hi = cfg.band_hi_hz;
-        cli_sperling_stage ss;
-        cli_sperling_stage_init(&ss, CMD, &cfg, dirs, NULL, n_ch, on_window, &sinks[r]);
-        cli_stage *stages[] = {&ss.base};
-        cli_run info;
-        rc = cli_stream_runs(ctx, campaign, runs + r, 1, channels, n_ch, stages, 1, CMD, &info);
-        cli_sperling_stage_free(&ss);
-        fs = info.fs;
+        /* One stream per run: each run's windows go to its own speed bins. */
+        pw_stream *stream = NULL;
+        pw_ride_consumer *ride = NULL;
+        pw_stream_run info;
+        rc = cli_stream_create(ctx, &stream);
+        if (rc == 0) {
+            rc =
+                cli_ride_consumer(ctx, &cfg, dirs, NULL, n_ch, on_window, &sinks[r], stream, &ride);
+        }
+        if (rc == 0) {
+            rc = cli_stream_runs(ctx, stream, campaign, runs + r, 1, channels, n_ch, CMD, &info);
+            fs = info.fs_hz;
+        }
+        pw_ride_consumer_destroy(ride);
+        pw_stream_destroy(stream);
         if (rc != 0) {
             goto done;
         }

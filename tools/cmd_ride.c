@@ -108,10 +108,8 @@ int cmd_ride(int argc, char **argv)
     }
     cli_selection sel;
     size_t *windows = NULL;
-    cli_ride_rows rows;
-    memset(&rows, 0, sizeof rows);
-    cli_sperling_stage ss;
-    memset(&ss, 0, sizeof ss);
+    pw_stream *stream = NULL;
+    pw_ride_consumer *ride = NULL;
     size_t channels[CLI_MAX_CHANNELS];
     pw_ride_direction dirs[CLI_MAX_CHANNELS];
     size_t n_ch = 0;
@@ -123,7 +121,7 @@ int cmd_ride(int argc, char **argv)
     const pw_campaign *campaign = sel.campaign;
     const size_t *runs = sel.runs, *all = sel.channels;
     size_t n_runs = sel.n_runs, n_all = sel.n_ch;
-    cli_run *info = sel.info;
+    pw_stream_run *info = sel.info;
     windows = calloc(n_runs, sizeof *windows);
     if (!windows) {
         rc = CLI_EX_SOFTWARE;
@@ -141,19 +139,21 @@ int cmd_ride(int argc, char **argv)
         rc = CLI_EX_DATAERR;
         goto done;
     }
-    rows.n_ch = n_ch;
-    cli_sperling_stage_init(&ss, CMD, &cfg, dirs, NULL, n_ch, cli_ride_on_window, &rows);
-    ss.slot = &rows.run; /* rows carry the run slot */
-    cli_stage *stages[] = {&ss.base};
-    rc = cli_stream_runs(ctx, campaign, runs, n_runs, channels, n_ch, stages, 1, CMD, info);
-    if (rc == 0) {
-        rc = cli_ride_write_csv(ctx, output, campaign, runs, n_runs, channels, n_ch, &rows);
+    if ((rc = cli_stream_create(ctx, &stream)) != 0 ||
+        (rc = cli_ride_consumer(ctx, &cfg, dirs, NULL, n_ch, NULL, NULL, stream, &ride)) != 0 ||
+        (rc = cli_stream_runs(ctx, stream, campaign, runs, n_runs, channels, n_ch, CMD, info)) !=
+            0) {
+        goto done;
     }
+    size_t n_rows = 0;
+    const pw_ride_row *rows = pw_ride_consumer_rows(ride, &n_rows);
+    rc = cli_ride_write_csv(ctx, output, campaign, runs, n_runs, channels, n_ch, rows, n_rows);
     if (rc == 0 && plot_path) {
-        rc = cli_ride_plot(ctx, plot_path, campaign, runs, n_runs, channels, n_ch, &rows, &cfg);
+        rc = cli_ride_plot(ctx, plot_path, campaign, runs, n_runs, channels, n_ch, rows, n_rows,
+                           &cfg);
     }
     if (rc == 0) {
-        cli_ride_print_summary(CMD, campaign, runs, n_runs, channels, n_ch, &rows);
+        cli_ride_print_summary(CMD, campaign, runs, n_runs, channels, n_ch, rows, n_rows);
     }
     const char *sidecar_for[2] = {output, plot_path};
     for (int k = 0; k < 2 && rc == 0; k++) {
@@ -165,14 +165,14 @@ int cmd_ride(int argc, char **argv)
             rc = CLI_EX_CANTCREAT;
             break;
         }
-        cli_ride_windows(&rows, n_runs, windows);
+        cli_ride_windows(rows, n_rows, n_runs, windows);
         cli_ride_settings(cli_sidecar_file(sc), &in, campaign, runs, n_runs, channels, dirs, n_ch,
                           &cfg, info, windows, plot_path);
         rc = cli_sidecar_close(ctx, sc);
     }
 done:
-    cli_sperling_stage_free(&ss);
-    cli_ride_rows_free(&rows);
+    pw_ride_consumer_destroy(ride);
+    pw_stream_destroy(stream);
     free(windows);
     cli_selection_free(&sel);
     rc = cli_outputs_end(ctx, rc);

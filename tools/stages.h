@@ -1,7 +1,9 @@
 /*
- * stages.h — per-run consumers (Welch PSD, Sperling) for cli_stream_run and the writers and
- * plots of `polywear psd`, `ride` and `peaks`, shared with the one-pass `polywear analyze`,
- * so that every table and figure has exactly one implementation.
+ * stages.h — the outputs of `polywear psd`, `ride` and `peaks`, shared with the one-pass
+ * `polywear analyze`: the tables (through the library's writers, so a library user writes
+ * the same bytes), the figures and the settings blocks. The computing is the library's
+ * (pw_stream with pw_psd_consumer / pw_ride_consumer, pw_peak_search, pw_peaks_growth).
+ * stages.c: selection, streaming, PSD; ride_out.c: ride; peaks_out.c: peaks.
  */
 #ifndef POLYWEAR_STAGES_H
 #define POLYWEAR_STAGES_H
@@ -14,7 +16,7 @@ typedef struct {
     pw_campaign *campaign;
     size_t *runs; /* selected campaign run indices */
     size_t n_runs;
-    cli_run *info;                     /* n_runs, for cli_stream_runs */
+    pw_stream_run *info;               /* n_runs, for cli_stream_runs */
     size_t channels[CLI_MAX_CHANNELS]; /* selected campaign channel indices */
     size_t n_ch;
 } cli_selection;
@@ -25,35 +27,19 @@ int cli_select(pw_context *ctx, const char *cmd, const cli_input *in, const char
                size_t n_out, cli_selection *sel);
 void cli_selection_free(cli_selection *sel);
 
+/* A figure needs PLplot: 1 when this build has it, else 0 (printed). */
+int cli_plots_available(void);
+/* The campaign's name, or for a plain CSV its file name (not "input"). */
+const char *cli_campaign_title(const pw_campaign *campaign);
+
 /* ---- Welch PSD of every channel read ---------------------------------------------------- */
 
-/* Runs sharing one frequency axis may differ this much in sample rate (relative): recorders
- * estimate fs per run from their clock (QA: 0.008 % on the ETR103 IMU); 0.1 % moves a 40 Hz
- * peak by 0.04 Hz, a tenth of a 0.49 Hz bin. */
-#define CLI_FS_SHARE_TOLERANCE 1e-3
+/* The PSD consumer for the Welch options, n_slots runs of n_ch channels, attached to the
+ * stream. 0 or an exit code (printed). */
+int cli_psd_consumer(pw_context *ctx, const cli_welch *welch, size_t n_slots, size_t n_ch,
+                     pw_stream *stream, pw_psd_consumer **out);
 
-typedef struct {
-    cli_stage base;
-    const char *cmd;     /* command name for messages */
-    const char *purpose; /* completes "runs ... must share the sample rate" */
-    cli_welch *welch;    /* settled from the first run's sample rate */
-    size_t n_ch, n_slots;
-    pw_psd **psds; /* n_ch estimators, reset per run */
-    double fs;     /* [Hz] sample rate of the first run */
-    size_t nbins;
-    double *freq;     /* nbins [Hz] */
-    double *pxx;      /* n_slots x n_ch x nbins [(m/s^2)^2/Hz] */
-    size_t *segments; /* per slot */
-} cli_psd_stage;
-
-/* PSDs of n_ch channels for up to n_slots runs (slot = cli_run.slot). */
-int cli_psd_stage_init(cli_psd_stage *s, const char *cmd, const char *purpose, cli_welch *welch,
-                       size_t n_slots, size_t n_ch);
-void cli_psd_stage_free(cli_psd_stage *s);
-/* PSD of channel c of slot `slot` (nbins values). */
-const double *cli_psd_stage_pxx(const cli_psd_stage *s, size_t slot, size_t c);
-
-/* CSV `frequency_hz,<channel>...` (`<run>:<channel>` when n_runs > 1); pxx as in the stage. */
+/* CSV `frequency_hz,<channel>...` (`<run>:<channel>` when n_runs > 1); pxx as the consumer's. */
 int cli_psd_write_csv(pw_context *ctx, const char *path, const pw_campaign *campaign,
                       const size_t *runs, size_t n_runs, const size_t *channels, size_t n_ch,
                       const double *freq, const double *pxx, size_t nbins);
@@ -61,80 +47,41 @@ int cli_psd_write_csv(pw_context *ctx, const char *path, const pw_campaign *camp
 int cli_psd_plot(pw_context *ctx, const char *path, const pw_campaign *campaign, const size_t *runs,
                  size_t n_runs, const size_t *channels, size_t n_ch, const double *freq,
                  const double *pxx, size_t nbins, double fs, const pw_psd_config *cfg);
-/* Settings block of a PSD output (sidecar or analysis.yaml); info/segments per run. */
+/* Settings block of a PSD output (sidecar or analysis.yaml): cfg settled, nperseg_auto as
+ * given; info/segments per run. */
 void cli_psd_settings(FILE *f, const cli_input *in, const pw_campaign *campaign, const size_t *runs,
-                      size_t n_runs, const size_t *channels, size_t n_ch, const cli_welch *welch,
-                      double fs, const cli_run *info, const size_t *segments,
-                      const char *plot_path);
+                      size_t n_runs, const size_t *channels, size_t n_ch, const pw_psd_config *cfg,
+                      int nperseg_auto, double fs, const pw_stream_run *info,
+                      const pw_psd_consumer *psd, const char *plot_path);
 
 /* ---- Sperling ride index of a subset of the channels read -------------------------------- */
 
-typedef struct {
-    cli_stage base;
-    const char *cmd; /* command name for messages */
-    const pw_sperling_config *cfg;
-    const pw_ride_direction *dirs; /* n directions */
-    const size_t *pos;             /* n positions in the reader's channels; NULL = 0..n-1 */
-    size_t n;
-    pw_sperling_fn on_window; /* called for every window */
-    void *user;
-    pw_sperling *sp;
-    double *gather;       /* CLI_READ_FRAMES x n when pos selects a subset */
-    size_t windows;       /* windows of the current run */
-    double bad_window;    /* start [s] of a window with a non-finite Wz, NaN if none */
-    const char *run_name; /* for the short-run warning */
-    size_t *slot;         /* when set, receives cli_run.slot at the start of each run */
-} cli_sperling_stage;
-
-void cli_sperling_stage_init(cli_sperling_stage *s, const char *cmd, const pw_sperling_config *cfg,
-                             const pw_ride_direction *dirs, const size_t *pos, size_t n,
-                             pw_sperling_fn on_window, void *user);
-void cli_sperling_stage_free(cli_sperling_stage *s);
-
-/* Ride windows kept for the table and the figure. */
-typedef struct {
-    size_t run; /* slot of the run */
-    double t0, t1, v;
-    double *wz; /* n_ch values */
-} cli_ride_row;
-
-typedef struct {
-    cli_ride_row *rows;
-    size_t n, cap;
-    size_t n_ch;
-    size_t run; /* slot stamped on new rows */
-} cli_ride_rows;
-
-/* pw_sperling_fn appending to a cli_ride_rows. */
-pw_status cli_ride_on_window(void *user, const pw_sperling_window *w);
-void cli_ride_rows_free(cli_ride_rows *rows);
-
-/* Per run slot and channel: windows, mean, max and windows below 2.5. */
-typedef struct {
-    size_t n, below_2_5;
-    double mean, max;
-} cli_ride_stat;
-cli_ride_stat cli_ride_summary(const cli_ride_rows *rows, size_t slot, size_t c);
+/* The ride consumer (windows kept) for n ride channels at positions pos (NULL = 0..n-1) of
+ * the stream's channels, attached to the stream. on_window may be NULL. 0 or exit code. */
+int cli_ride_consumer(pw_context *ctx, const pw_sperling_config *cfg, const pw_ride_direction *dirs,
+                      const size_t *pos, size_t n, pw_sperling_fn on_window, void *user,
+                      pw_stream *stream, pw_ride_consumer **out);
 
 /* CSV `[run,]t_start_s,t_end_s,speed_kmh,<channel>_wz...` (run column when n_runs > 1). */
 int cli_ride_write_csv(pw_context *ctx, const char *path, const pw_campaign *campaign,
                        const size_t *runs, size_t n_runs, const size_t *channels, size_t n_ch,
-                       const cli_ride_rows *rows);
-/* Fig. 14-style plot: Wz bars over time, speed on the right axis, 2.5 and 3.0 limits. */
+                       const pw_ride_row *rows, size_t n_rows);
+/* Fig. 14-style plot: Wz bars over time, speed on the right axis, 2.5 and 3.0 limits. With
+ * one run every row is drawn; with several, row.slot picks the run. */
 int cli_ride_plot(pw_context *ctx, const char *path, const pw_campaign *campaign,
                   const size_t *runs, size_t n_runs, const size_t *channels, size_t n_ch,
-                  const cli_ride_rows *rows, const pw_sperling_config *cfg);
+                  const pw_ride_row *rows, size_t n_rows, const pw_sperling_config *cfg);
 /* Windows per run slot (n_runs values) counted from the rows. */
-void cli_ride_windows(const cli_ride_rows *rows, size_t n_runs, size_t *windows);
+void cli_ride_windows(const pw_ride_row *rows, size_t n_rows, size_t n_runs, size_t *windows);
 /* Settings block of a ride output; windows[] per run slot. */
 void cli_ride_settings(FILE *f, const cli_input *in, const pw_campaign *campaign,
                        const size_t *runs, size_t n_runs, const size_t *channels,
                        const pw_ride_direction *dirs, size_t n_ch, const pw_sperling_config *cfg,
-                       const cli_run *info, const size_t *windows, const char *plot_path);
+                       const pw_stream_run *info, const size_t *windows, const char *plot_path);
 /* "polywear: ride: RUN CH: N windows, Wz mean ..., max ... (class), P % below 2.5". */
 void cli_ride_print_summary(const char *cmd, const pw_campaign *campaign, const size_t *runs,
                             size_t n_runs, const size_t *channels, size_t n_ch,
-                            const cli_ride_rows *rows);
+                            const pw_ride_row *rows, size_t n_rows);
 
 /* ---- Peaks ------------------------------------------------------------------------------ */
 
@@ -147,12 +94,9 @@ typedef struct {
     const double *pxx;
     pw_peak *peaks;
     size_t n_peaks;
-    size_t segments;     /* Welch segments averaged, 0 if unknown */
-    const char *unit;    /* unit of the channel as measured ("g"), NULL if unknown */
-    double k_eff;        /* equivalent independent segments, NaN if unknown */
-    double scatter_db;   /* [dB] std of 10 log10 of the estimate, NaN if unknown */
-    double threshold_db; /* [dB] prominence threshold used (set by cli_spectra_find_peaks) */
-    size_t band_bins;    /* bins searched */
+    size_t segments;          /* Welch segments averaged, 0 if unknown */
+    const char *unit;         /* unit of the channel as measured ("g"), NULL if unknown */
+    pw_peak_search_info info; /* what the search used (set by cli_spectra_find_peaks) */
 } cli_spectrum;
 
 typedef struct {
@@ -184,17 +128,11 @@ enum {
         "match-tolerance-rel", required_argument, NULL, CLI_OPT_TOL_REL                            \
     }
 
-/* Defaults of `polywear peaks`: fmin 0.5 Hz, prominence max(6 dB, Welch noise prominence
- * 2 sqrt(2 ln M) σ_dB(K_eff) over the M bins searched) when the segment count is known,
- * else 6 dB (docs/peaks.md), 40 peaks, tolerance 2 bins (tol_hz NaN until the resolution is
- * known) and 3 %. --prominence-db sets a fixed threshold. */
-#define CLI_PEAKS_FLOOR_DB 6.0
-typedef struct {
-    pw_peaks_config cfg; /* cfg.min_prominence_db: the floor, or the --prominence-db value */
-    size_t max_peaks;
-    double tol_hz, tol_rel;
-    int prominence_auto; /* 1 until --prominence-db is given */
-} cli_peaks_opts;
+/* Defaults of `polywear peaks`: the library's (pw_peak_search_config_init): fmin 0.5 Hz,
+ * prominence max(6 dB, Welch noise prominence) when the segment count is known, else 6 dB
+ * (docs/peaks.md), 40 peaks, tolerance 2 bins and 3 %. --prominence-db sets a fixed
+ * threshold (prominence_auto 0). */
+typedef pw_peak_search_config cli_peaks_opts;
 void cli_peaks_opts_init(cli_peaks_opts *o);
 /* 1 consumed, 0 not a peaks option, -1 usage error printed. */
 int cli_peaks_option(cli_peaks_opts *o, const char *cmd, int c, const char *arg);
@@ -214,9 +152,10 @@ int cli_peaks_write(pw_context *ctx, const char *path, const cli_spectra *s, siz
 /* Cross-run growth table (path may be NULL) and/or its YAML summary (summary may be NULL). */
 int cli_peaks_growth(pw_context *ctx, const char *path, const cli_spectra *s, double tol_hz,
                      double tol_rel, FILE *summary);
-/* Settings of the peak search. */
-/* Settings of the peak search; an open --fmax is written as nyquist_hz (if > 0). */
-void cli_peaks_settings(FILE *f, const cli_peaks_opts *o, double df, double nyquist_hz);
+/* Settings of the peak search; an open --fmax is written as nyquist_hz (if > 0); tol_hz the
+ * matching tolerance in use. */
+void cli_peaks_settings(FILE *f, const cli_peaks_opts *o, double df, double nyquist_hz,
+                        double tol_hz);
 /* The per-spectrum thresholds actually used (YAML list `thresholds:`). */
 void cli_peaks_thresholds(FILE *f, const cli_spectra *s);
 
