@@ -93,3 +93,13 @@ endif()
 # (scripts/gen-cli-doc).
 add_test(NAME docs_cli_current
          COMMAND sh -c "sh '${PROJECT_SOURCE_DIR}/scripts/gen-cli-doc' '$<TARGET_FILE:polywear>' '${CMAKE_CURRENT_BINARY_DIR}/cli.md' 2>/dev/null && diff -u '${PROJECT_SOURCE_DIR}/docs/cli.md' '${CMAKE_CURRENT_BINARY_DIR}/cli.md'")
+
+# docs/examples/analyze_campaign.c: the tables of `polywear analyze` through the public API
+# only (polywear/ headers, libpolywear), compared with the command's byte for byte.
+add_executable(analyze_campaign ${PROJECT_SOURCE_DIR}/docs/examples/analyze_campaign.c)
+target_link_libraries(analyze_campaign PRIVATE libpolywear ${MATH_LIBRARY})
+add_test(NAME example_analyze_campaign
+         COMMAND sh ${PROJECT_SOURCE_DIR}/docs/examples/check_analyze_campaign.sh
+                 $<TARGET_FILE:polywear> $<TARGET_FILE:analyze_campaign>
+                 ${PROJECT_SOURCE_DIR}/data-samples/campaign/campaign.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/example-analyze)
