@@ -11,6 +11,7 @@ int suite_peaks(void);
 int suite_resonance(void);
 int suite_campbell(void);
 int suite_roughness(void);
+int suite_pass(void);
 
 int main(void)
 {
@@ -22,6 +23,7 @@ int main(void)
     failed += suite_resonance();
     failed += suite_campbell();
     failed += suite_roughness();
+    failed += suite_pass();
     fprintf(stderr, "test_signal: %d suite(s) failed\n", failed);
     return failed ? 1 : 0;
 }
