@@ -22,7 +22,7 @@ pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 find_library(CSV_LIBRARY NAMES csv REQUIRED)
 find_path(CSV_INCLUDE_DIR NAMES csv.h REQUIRED)
 find_library(MATH_LIBRARY m REQUIRED)
-# lib/io parses CSV chunks on worker threads; the tools read ahead on a thread.
+# lib/io parses CSV chunks on worker threads and reads ahead of the stream consumers.
 find_package(Threads REQUIRED)
 if(POLYWEAR_WITH_PLOTS)
   pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
