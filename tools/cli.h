@@ -30,6 +30,10 @@ extern int cli_verbosity;
 /* A context whose notes and warnings go to stderr as "polywear: note: ..." (unless quiet). */
 pw_context *cli_context_create(void);
 
+/* Copy `in` to `out` (size bytes) with the temporary of every figure being drawn replaced by
+ * the file the user asked for (cli_plot_open), so that messages name the target. */
+void cli_unmap_temporaries(const char *in, char *out, size_t size);
+
 /* Print the context's last error as "polywear: FILE:LINE:COL: error: ..." and return the
  * sysexits code for its status. */
 int cli_report(pw_context *ctx);

@@ -159,4 +159,65 @@ void cli_peaks_settings(FILE *f, const cli_peaks_opts *o, double df, double nyqu
 /* The per-spectrum thresholds actually used (YAML list `thresholds:`). */
 void cli_peaks_thresholds(FILE *f, const cli_spectra *s);
 
+/* ---- A PSD table as input (peaks_table.c) --------------------------------------------- */
+
+/* What the sidecar `<PSD.csv>.yaml` of a `polywear psd` table says (docs/peaks.md, "PSD
+ * tables"): run names, Welch settings and segments per run, channel units. */
+#define SIDE_MAX_RUNS 256
+typedef struct {
+    int found;         /* 1 when a sidecar was read and matches the table */
+    char path[4096];   /* the sidecar's path */
+    int plain_columns; /* column_naming "<channel>": one run, named in runs[0] */
+    pw_psd_config cfg; /* window, nperseg, noverlap, nfft, average */
+    double fs_hz;      /* [Hz] */
+    char run[SIDE_MAX_RUNS][128];
+    size_t segments[SIDE_MAX_RUNS];
+    size_t n_runs;
+    char ch_name[CLI_MAX_CHANNELS][128], ch_unit[CLI_MAX_CHANNELS][32];
+    size_t n_ch;
+} cli_psd_sidecar;
+
+/* 1 when the file's header starts with frequency_hz (a PSD table). */
+int cli_is_psd_table(const char *path);
+/* Load the table of in->path into s (spectra borrow the table's columns; *freq is a copy
+ * the caller frees) and read its sidecar into *side. 0 or an exit code (printed). */
+int cli_load_psd_table(pw_context *ctx, const cli_input *in, cli_spectra *s, pw_table **table,
+                       double **freq, cli_psd_sidecar *side);
+
+/* ---- Campbell outputs (campbell_out.c) --------------------------------------------------- */
+
+/* The map (speed bins x frequency bins) and the order spectrum of `polywear campbell`. */
+typedef struct {
+    size_t ns, nb;
+    double *speed, *freq, *level;
+    size_t *count;
+    size_t b0, b1; /* populated speed bins [b0, b1) */
+    size_t kmax;   /* frequency bins [0, kmax) */
+    double *order, *opsd;
+    size_t ob;
+    int have_orders;
+} cli_campbell_results;
+
+int cli_campbell_write_map(pw_context *ctx, const char *path, const cli_campbell_results *r);
+int cli_campbell_write_orders(pw_context *ctx, const char *path, const cli_campbell_results *r);
+/* The map in dB with the wheel-order lines n_lo..n_hi and the modal frequencies. */
+int cli_campbell_draw(pw_context *ctx, const char *path, const cli_campbell_results *r,
+                      const char *title, const char *zlabel, double diameter, size_t n_lo,
+                      size_t n_hi, const double *modes, size_t n_modes, double range_db);
+
+/* ---- Resonance figure (resonance_out.c) ------------------------------------------------ */
+
+/* The speed bins of one run, filled from its ride windows. */
+typedef struct {
+    pw_ride_bins *bins;
+    const pw_ride_bins_config *cfg;
+    double band_lo, band_hi;
+    pw_context *ctx;
+} cli_bin_sink;
+
+int cli_resonance_plot(pw_context *ctx, const char *path, const pw_campaign *campaign,
+                       const size_t *runs, size_t n_runs, const size_t *channels, size_t n_ch,
+                       const cli_bin_sink *sinks, const pw_resonance *flagged,
+                       const size_t *flag_run, size_t n_flagged, double diameter);
+
 #endif

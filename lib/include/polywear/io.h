@@ -229,7 +229,10 @@ void pw_stream_config_init(pw_stream_config *cfg);
 
 typedef struct pw_stream pw_stream;
 
-/* cfg NULL = defaults. ctx receives every consumer's and the reader's errors. */
+/* cfg NULL = defaults. ctx receives every consumer's and the reader's errors. With
+ * read_ahead the reader works in a context of its own (ctx's message handler, which must then
+ * accept calls from the reader's thread; the C library allocator, since ctx's allocator hooks
+ * need not be thread-safe). */
 pw_status pw_stream_create(pw_context *ctx, const pw_stream_config *cfg, pw_stream **out);
 /* Attach a consumer (the table is copied; at most 16); consumers are called in the order
  * attached. PW_EINVAL without a push function or beyond 16. */
