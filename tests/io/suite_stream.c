@@ -386,11 +386,73 @@ static void test_settings(void)
     pw_context_destroy(ctx);
 }
 
+/* Every allocation of a pass (stream, buffers, reader) failing in turn: PW_ENOMEM or success,
+ * never a leak. Without read-ahead everything goes through the context's allocator. */
+static void test_alloc_failures(void)
+{
+    char text[600];
+    FILE *f = fopen(io_path("stream-small.csv"), "wb");
+    if (!f) {
+        exit(2);
+    }
+    fprintf(f, "time_s,acc_a,acc_b\n");
+    for (int i = 0; i < 3000; i++) {
+        fprintf(f, "%.4f,%.5f,%.5f\n", i / 100.0, sin(0.1 * i), cos(0.37 * i));
+    }
+    fclose(f);
+    snprintf(text, sizeof text,
+             "campaign: small\ntime:\n  column: time_s\nchannels:\n"
+             "  - {name: a, column: acc_a, unit: m/s^2, location: carbody, direction: vertical}\n"
+             "  - {name: b, column: acc_b, unit: m/s^2, location: carbody, direction: lateral}\n"
+             "runs:\n  - {name: r, file: stream-small.csv}\n");
+    pw_context *cctx = pw_context_create();
+    pw_campaign *c = NULL;
+    if (pw_campaign_load(cctx, io_write("stream-small.yaml", text), &c) != PW_OK) {
+        PW_CHECK(0, "%s", pw_context_message(cctx));
+        pw_context_destroy(cctx);
+        return;
+    }
+    io_frames ref = io_read_all(cctx, c, 0, NULL);
+    const size_t all[] = {0, 1};
+    int completed = 0;
+    for (long k = 0; k < 200 && !completed; k++) {
+        pw_context *ctx = pw_context_create();
+        io_counter cnt;
+        io_use_counter(ctx, &cnt, k);
+        pw_stream_config cfg;
+        pw_stream_config_init(&cfg);
+        cfg.read_ahead = 0;
+        cfg.frames_per_chunk = 500;
+        pw_stream *s = NULL;
+        recorder rec;
+        recorder_init(&rec, &ref, all, 2);
+        rec.planar = 1;
+        pw_stream_consumer fns = {rec_begin, rec_push, rec_end, 1};
+        pw_status st = pw_stream_create(ctx, &cfg, &s);
+        st = st == PW_OK ? pw_stream_add_consumer(s, &fns, &rec) : st;
+        st = st == PW_OK ? pw_stream_execute(s, c, 0, 0, NULL, 0, NULL) : st;
+        pw_stream_destroy(s);
+        PW_CHECK(st == PW_OK || (st == PW_ENOMEM && cnt.failed), "allocation %ld failing: %s (%s)",
+                 k, pw_status_str(st), pw_context_message(ctx));
+        PW_CHECK(cnt.live == 0, "allocation %ld failing: %ld blocks leaked", k, cnt.live);
+        if (st == PW_OK) {
+            completed = !cnt.failed;
+            PW_CHECK(rec.frames == ref.n && rec.mismatches == 0, "frames after recovery");
+        }
+        pw_context_destroy(ctx);
+    }
+    PW_CHECK(completed, "a pass without failing allocations completed");
+    io_frames_free(&ref);
+    pw_campaign_destroy(c);
+    pw_context_destroy(cctx);
+}
+
 int suite_stream(void)
 {
     test_every_frame_once();
     test_consumer_error();
     test_read_error();
     test_settings();
+    test_alloc_failures();
     return pw_check_summary("io/stream");
 }
