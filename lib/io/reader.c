@@ -551,12 +551,12 @@ static pw_status finish_input(pw_run_reader *r)
  * entries, fixed at open. */
 
 #define PAR_WORKERS_MAX 8
-#define PAR_SLOTS     8
-#define PAR_LINES     4096
-#define PAR_BLOCK_MIN ((size_t)4 << 10)
-#define PAR_BLOCK_MAX ((size_t)128 << 10)
-#define PAR_MIN_CHUNK ((size_t)256 << 10)
-#define NO_FIELD      ((size_t)-1)
+#define PAR_SLOTS       8
+#define PAR_LINES       4096
+#define PAR_BLOCK_MIN   ((size_t)4 << 10)
+#define PAR_BLOCK_MAX   ((size_t)128 << 10)
+#define PAR_MIN_CHUNK   ((size_t)256 << 10)
+#define NO_FIELD        ((size_t)-1)
 
 enum { CHUNK_FREE, CHUNK_QUEUED, CHUNK_DONE };
 
