@@ -57,294 +57,9 @@ static void usage(FILE *f)
             CLI_DEFAULT_RESOLUTION_HZ, CLI_INPUT_HELP);
 }
 
-/* 1 when the file's header starts with frequency_hz (a PSD table). */
-static int is_psd_table(const char *path)
-{
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        return 0;
-    }
-    char line[64] = "";
-    int yes = 0;
-    if (fgets(line, sizeof line, f)) {
-        const char *p = line;
-        if ((unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB &&
-            (unsigned char)p[2] == 0xBF) {
-            p += 3;
-        }
-        yes = strncmp(p, "frequency_hz", 12) == 0 &&
-              (p[12] == ',' || p[12] == ';' || p[12] == '\t' || p[12] == '|');
-    }
-    fclose(f);
-    return yes;
-}
-
-static int channel_selected(const cli_input *in, const char *column, const char *channel)
-{
-    if (in->n_channels == 0) {
-        return 1;
-    }
-    for (size_t i = 0; i < in->n_channels; i++) {
-        if (strcmp(in->channels[i], channel) == 0 || strcmp(in->channels[i], column) == 0) {
-            return 1;
-        }
-    }
-    return 0;
-}
-
-/* What the sidecar `<PSD.csv>.yaml` of a `polywear psd` table says (docs/peaks.md, "PSD
- * tables"): run names, Welch settings and segments per run, channel units. */
-#define SIDE_MAX_RUNS 256
-typedef struct {
-    int found;         /* 1 when a sidecar was read and matches the table */
-    char path[4096];   /* the sidecar's path */
-    int plain_columns; /* column_naming "<channel>": one run, named in runs[0] */
-    pw_psd_config cfg; /* window, nperseg, noverlap, nfft, average */
-    double fs_hz;      /* [Hz] */
-    char run[SIDE_MAX_RUNS][128];
-    size_t segments[SIDE_MAX_RUNS];
-    size_t n_runs;
-    char ch_name[CLI_MAX_CHANNELS][128], ch_unit[CLI_MAX_CHANNELS][32];
-    size_t n_ch;
-} psd_sidecar;
-
-/* "polywear: FILE:LINE:COL: warning: MESSAGE" from the context's last error, then clear it. */
-static void warn_located(pw_context *ctx, const char *what)
-{
-    const char *file = pw_context_data_file(ctx);
-    size_t line = pw_context_data_line(ctx), col = pw_context_data_column(ctx);
-    if (line > 0) {
-        fprintf(stderr, "polywear: %s:%zu:%zu: warning: %s; %s\n", file, line, col ? col : 1,
-                pw_context_message(ctx), what);
-    } else {
-        fprintf(stderr, "polywear: %s: warning: %s; %s\n", file[0] ? file : "?",
-                pw_context_message(ctx), what);
-    }
-    pw_context_clear(ctx);
-}
-
-static int yaml_size(pw_context *ctx, const pw_yaml_doc *doc, const pw_yaml_node *node,
-                     const char *key, size_t *out)
-{
-    const pw_yaml_node *v = pw_yaml_get(node, key);
-    double d = 0;
-    if (!v || pw_yaml_double(ctx, doc, v, key, &d) != PW_OK || d < 0 || d != floor(d)) {
-        if (v && pw_context_status(ctx) == PW_OK) {
-            pw_yaml_fail(ctx, PW_EDATA, doc, v, key, "'%s' must be a whole number >= 0", key);
-        } else if (!v) {
-            pw_yaml_fail(ctx, PW_EDATA, doc, node, key, "missing key '%s'", key);
-        }
-        return -1;
-    }
-    *out = (size_t)d;
-    return 0;
-}
-
-static const char *yaml_text(const pw_yaml_node *node, const char *key)
-{
-    const pw_yaml_node *v = pw_yaml_get(node, key);
-    return v ? pw_yaml_scalar(v) : NULL;
-}
-
-/* Read the sidecar next to the PSD table when there is one. 0: parsed (or absent); -1: it
- * exists but does not parse or does not describe this table (warning printed, ignored). */
-static int read_psd_sidecar(pw_context *ctx, const char *table_path, double df_table,
-                            psd_sidecar *sc)
-{
-    memset(sc, 0, sizeof *sc);
-    snprintf(sc->path, sizeof sc->path, "%s.yaml", table_path);
-    FILE *probe = fopen(sc->path, "r");
-    if (!probe) {
-        return 0;
-    }
-    fclose(probe);
-    const char *ignored = "the sidecar is ignored: no run names, Welch segment count unknown";
-    pw_yaml_doc *doc = NULL;
-    if (pw_yaml_load(ctx, sc->path, &doc) != PW_OK) {
-        warn_located(ctx, ignored);
-        return -1;
-    }
-    const pw_yaml_node *root = pw_yaml_root(doc);
-    int rc = -1;
-    const char *cmd = yaml_text(root, "command");
-    const char *naming = yaml_text(root, "column_naming");
-    const char *window = yaml_text(root, "window");
-    const char *average = yaml_text(root, "average");
-    const pw_yaml_node *fsn = pw_yaml_get(root, "fs_hz");
-    const pw_yaml_node *runs = pw_yaml_get(root, "runs");
-    const pw_yaml_node *chans = pw_yaml_get(root, "channels");
-    if (pw_yaml_type(root) != PW_YAML_MAPPING || !cmd || strcmp(cmd, "psd") != 0) {
-        pw_yaml_fail(ctx, PW_EDATA, doc, root, "command",
-                     "not the settings of a `polywear psd` table (command: psd expected)");
-        goto done;
-    }
-    if (!naming || !window || !average || !fsn || !runs || pw_yaml_type(runs) != PW_YAML_SEQUENCE) {
-        pw_yaml_fail(ctx, PW_EDATA, doc, root, NULL,
-                     "incomplete: column_naming, window, average, fs_hz and runs are needed");
-        goto done;
-    }
-    if (pw_yaml_double(ctx, doc, fsn, "fs_hz", &sc->fs_hz) != PW_OK ||
-        yaml_size(ctx, doc, root, "nperseg", &sc->cfg.nperseg) != 0 ||
-        yaml_size(ctx, doc, root, "noverlap", &sc->cfg.noverlap) != 0 ||
-        yaml_size(ctx, doc, root, "nfft", &sc->cfg.nfft) != 0) {
-        goto done;
-    }
-    static const pw_window windows[] = {PW_WINDOW_HANN, PW_WINDOW_HAMMING, PW_WINDOW_BOXCAR};
-    int wok = 0;
-    for (size_t i = 0; i < sizeof windows / sizeof windows[0]; i++) {
-        if (strcmp(window, pw_window_name(windows[i])) == 0) {
-            sc->cfg.window = windows[i];
-            wok = 1;
-        }
-    }
-    int aok = strcmp(average, "mean") == 0 || strcmp(average, "median") == 0;
-    sc->cfg.average = strcmp(average, "median") == 0 ? PW_AVERAGE_MEDIAN : PW_AVERAGE_MEAN;
-    if (!wok || !aok || sc->cfg.nperseg < 2 || sc->cfg.noverlap >= sc->cfg.nperseg ||
-        sc->cfg.nfft < sc->cfg.nperseg || !(sc->fs_hz > 0)) {
-        pw_yaml_fail(ctx, PW_EDATA, doc, root, NULL,
-                     "Welch settings not understood (window '%s', average '%s', nperseg %zu, "
-                     "noverlap %zu, nfft %zu)",
-                     window, average, sc->cfg.nperseg, sc->cfg.noverlap, sc->cfg.nfft);
-        goto done;
-    }
-    /* A sidecar left from another table (stale): its resolution must be the table's. */
-    double df = sc->fs_hz / (double)sc->cfg.nfft;
-    if (!(fabs(df - df_table) <= 1e-6 * df)) {
-        pw_yaml_fail(ctx, PW_EDATA, doc, fsn, "fs_hz",
-                     "describes a resolution fs/nfft = %.10g Hz, the table has %.10g Hz (stale "
-                     "sidecar?)",
-                     df, df_table);
-        goto done;
-    }
-    sc->plain_columns = strcmp(naming, "<channel>") == 0;
-    sc->n_runs = 0;
-    for (size_t i = 0; i < pw_yaml_size(runs) && sc->n_runs < SIDE_MAX_RUNS; i++) {
-        const pw_yaml_node *r = pw_yaml_item(runs, i);
-        const char *name = yaml_text(r, "name");
-        if (!name) {
-            pw_yaml_fail(ctx, PW_EDATA, doc, r, "name", "run without a name");
-            goto done;
-        }
-        if (yaml_size(ctx, doc, r, "segments", &sc->segments[sc->n_runs]) != 0) {
-            goto done;
-        }
-        snprintf(sc->run[sc->n_runs++], sizeof sc->run[0], "%s", name);
-    }
-    if (sc->plain_columns && sc->n_runs != 1) {
-        pw_yaml_fail(ctx, PW_EDATA, doc, runs, "runs",
-                     "column_naming \"<channel>\" with %zu runs (one expected)", sc->n_runs);
-        goto done;
-    }
-    for (size_t i = 0; chans && i < pw_yaml_size(chans) && sc->n_ch < CLI_MAX_CHANNELS; i++) {
-        const pw_yaml_node *c = pw_yaml_item(chans, i);
-        const char *name = yaml_text(c, "name"), *unit = yaml_text(c, "unit");
-        if (name && unit) {
-            snprintf(sc->ch_name[sc->n_ch], sizeof sc->ch_name[0], "%s", name);
-            snprintf(sc->ch_unit[sc->n_ch], sizeof sc->ch_unit[0], "%s", unit);
-            sc->n_ch++;
-        }
-    }
-    sc->found = 1;
-    rc = 0;
-done:
-    if (rc != 0) {
-        warn_located(ctx, ignored);
-    }
-    pw_yaml_destroy(doc);
-    return rc;
-}
-
-static const char *sidecar_unit(const psd_sidecar *sc, const char *channel)
-{
-    for (size_t i = 0; i < sc->n_ch; i++) {
-        if (strcmp(sc->ch_name[i], channel) == 0) {
-            return sc->ch_unit[i];
-        }
-    }
-    return NULL;
-}
-
-static size_t sidecar_segments(const psd_sidecar *sc, const char *run)
-{
-    for (size_t i = 0; i < sc->n_runs; i++) {
-        if (strcmp(sc->run[i], run) == 0) {
-            return sc->segments[i];
-        }
-    }
-    return 0;
-}
-
-static int load_psd_table(pw_context *ctx, const cli_input *in, cli_spectra *s, pw_table **table,
-                          double **freq, psd_sidecar *side)
-{
-    if (pw_table_load(ctx, in->path, table) != PW_OK) {
-        return cli_report(ctx);
-    }
-    size_t nc = pw_table_columns(*table);
-    s->nbins = pw_table_rows(*table);
-    const double *f = pw_table_column(ctx, *table, "frequency_hz");
-    if (!f) {
-        return cli_report(ctx);
-    }
-    *freq = malloc(s->nbins * sizeof **freq);
-    if (!*freq) {
-        return CLI_EX_SOFTWARE;
-    }
-    memcpy(*freq, f, s->nbins * sizeof *f);
-    s->freq = *freq;
-    read_psd_sidecar(ctx, in->path, s->nbins > 1 ? f[1] - f[0] : 0, side);
-    if (side->found) {
-        s->welch = side->cfg;
-        s->welch_known = 1;
-    }
-    /* Runs keep the order of their first column (months unknown in a PSD table). */
-    char seen[256][128];
-    size_t n_seen = 0;
-    for (size_t j = 0; j < nc; j++) {
-        const char *name = pw_table_column_name(*table, j);
-        if (strcmp(name, "frequency_hz") == 0) {
-            continue;
-        }
-        char run[128] = "", channel[128];
-        const char *colon = strchr(name, ':');
-        if (colon) {
-            snprintf(run, sizeof run, "%.*s", (int)(colon - name), name);
-            snprintf(channel, sizeof channel, "%s", colon + 1);
-        } else {
-            snprintf(channel, sizeof channel, "%s", name);
-            if (side->found && side->plain_columns) {
-                /* `psd --run NAME` writes plain <channel> columns; the run is in the sidecar. */
-                snprintf(run, sizeof run, "%s", side->run[0]);
-            }
-        }
-        if (!channel_selected(in, name, channel) || (in->run && strcmp(in->run, run) != 0)) {
-            continue;
-        }
-        size_t order = 0;
-        while (order < n_seen && strcmp(seen[order], run) != 0) {
-            order++;
-        }
-        if (order == n_seen && n_seen < 256) {
-            snprintf(seen[n_seen++], sizeof seen[0], "%s", run);
-        }
-        if (cli_spectra_add(s, run, channel, NAN, order, pw_table_column(ctx, *table, name)) != 0) {
-            return CLI_EX_SOFTWARE;
-        }
-        if (side->found) {
-            s->sp[s->n - 1].segments = sidecar_segments(side, run);
-            s->sp[s->n - 1].unit = sidecar_unit(side, channel);
-        }
-    }
-    if (s->n == 0) {
-        fprintf(stderr, "polywear: %s:1:1: error: no PSD column selected\n", in->path);
-        return CLI_EX_DATAERR;
-    }
-    return 0;
-}
-
 /* Welch PSD of every selected channel of every selected run, runs ordered by months. */
-static int compute_psds(pw_context *ctx, const cli_input *in, cli_psd_stage *ps, cli_spectra *s,
-                        pw_campaign **campaign_out)
+static int compute_psds(pw_context *ctx, const cli_input *in, const cli_welch *welch,
+                        pw_psd_consumer **ps_out, cli_spectra *s, pw_campaign **campaign_out)
 {
     pw_campaign *campaign = NULL;
     if (cli_open_campaign(ctx, in, &campaign) != PW_OK) {
@@ -356,27 +71,35 @@ static int compute_psds(pw_context *ctx, const cli_input *in, cli_psd_stage *ps,
         cli_select_channels(ctx, in, campaign, channels, CLI_MAX_CHANNELS, &n_ch) != PW_OK) {
         return cli_report(ctx);
     }
-    cli_order_runs_by_months(campaign, runs, n_runs);
-    ps->n_slots = n_runs ? n_runs : 1;
-    ps->n_ch = n_ch;
-    cli_stage *stages[] = {&ps->base};
-    int rc = cli_stream_runs(ctx, campaign, runs, n_runs, channels, n_ch, stages, 1,
+    pw_campaign_order_runs(campaign, runs, n_runs);
+    pw_stream *stream = NULL;
+    int rc = cli_stream_create(ctx, &stream);
+    if (rc == 0) {
+        rc = cli_psd_consumer(ctx, welch, n_runs, n_ch, stream, ps_out);
+    }
+    if (rc == 0) {
+        rc = cli_stream_runs(ctx, stream, campaign, runs, n_runs, channels, n_ch,
                              "peaks: reading runs", NULL);
-    s->freq = ps->freq;
-    s->nbins = ps->nbins;
+    }
+    pw_stream_destroy(stream);
+    pw_psd_consumer *ps = *ps_out;
+    if (rc == 0) {
+        s->freq = pw_psd_consumer_freq(ps);
+        s->nbins = pw_psd_consumer_bins(ps);
+    }
     for (size_t r = 0; r < n_runs && rc == 0; r++) {
         const pw_run_info *ri = pw_campaign_run(campaign, runs[r]);
         for (size_t c = 0; c < n_ch && rc == 0; c++) {
             rc = cli_spectra_add(s, ri->name, pw_campaign_channel(campaign, channels[c])->name,
-                                 ri->months_since_reprofiling, r, cli_psd_stage_pxx(ps, r, c));
+                                 ri->months_since_reprofiling, r, pw_psd_consumer_pxx(ps, r, c));
             if (rc == 0) {
-                s->sp[s->n - 1].segments = ps->segments[r];
+                s->sp[s->n - 1].segments = pw_psd_consumer_segments(ps, r);
                 s->sp[s->n - 1].unit = pw_campaign_channel(campaign, channels[c])->unit;
             }
         }
     }
-    if (rc == 0) {
-        s->welch = ps->welch->cfg;
+    if (rc == 0 && pw_psd_consumer_settings(ps)) {
+        s->welch = *pw_psd_consumer_settings(ps);
         s->welch_known = 1;
     }
     return rc;
@@ -448,24 +171,23 @@ int cmd_peaks(int argc, char **argv)
     }
     cli_spectra s;
     memset(&s, 0, sizeof s);
-    cli_psd_stage ps;
-    cli_psd_stage_init(&ps, CMD, "runs compared by peaks", &welch, 1, 0);
+    pw_psd_consumer *ps = NULL;
     pw_table *table = NULL;
     double *table_freq = NULL;
     pw_campaign *campaign = NULL;
-    psd_sidecar *side = calloc(1, sizeof *side);
+    cli_psd_sidecar *side = calloc(1, sizeof *side);
     if (!side) {
         pw_context_destroy(ctx);
         return CLI_EX_SOFTWARE;
     }
-    int is_table = is_psd_table(in.path);
+    int is_table = cli_is_psd_table(in.path);
     if (is_table) {
         if (welch.given) {
             cli_warn("%s is a PSD table: the Welch options are ignored", in.path);
         }
-        rc = load_psd_table(ctx, &in, &s, &table, &table_freq, side);
+        rc = cli_load_psd_table(ctx, &in, &s, &table, &table_freq, side);
     } else {
-        rc = compute_psds(ctx, &in, &ps, &s, &campaign);
+        rc = compute_psds(ctx, &in, &welch, &ps, &s, &campaign);
     }
     if (!rc && campaign) {
         /* The run CSVs are inputs too (known once the campaign is open; nothing written yet). */
@@ -480,9 +202,7 @@ int cmd_peaks(int argc, char **argv)
         rc = cli_spectra_find_peaks(ctx, &s, 0, &po, in.path);
     }
     double df = s.nbins > 1 ? s.freq[1] - s.freq[0] : 0;
-    if (isnan(po.tol_hz)) {
-        po.tol_hz = 2.0 * df;
-    }
+    double tol_hz = pw_peak_search_tolerance_hz(&po, df);
     if (!rc) {
         rc = cli_peaks_write(ctx, out_path, &s, 0, s.n);
     }
@@ -491,14 +211,15 @@ int cmd_peaks(int argc, char **argv)
             cli_warn("--growth needs at least two runs; %zu selected: growth table not written",
                      n_runs);
         } else {
-            rc = cli_peaks_growth(ctx, growth_path, &s, po.tol_hz, po.tol_rel, NULL);
+            rc = cli_peaks_growth(ctx, growth_path, &s, tol_hz, po.match_tolerance_rel, NULL);
         }
     }
     if (!rc) {
         cli_sidecar *sc = cli_sidecar_open(ctx, out_path, CMD, argc, argv);
         if (sc) {
             FILE *f = cli_sidecar_file(sc);
-            const pw_psd_config *wcfg = &welch.cfg;
+            const pw_psd_config *wcfg =
+                ps && pw_psd_consumer_settings(ps) ? pw_psd_consumer_settings(ps) : &welch.cfg;
             fprintf(f, "input: \"%s\"\n", in.path);
             fprintf(f, "input_kind: %s\n", is_table ? "psd_table" : "measurements");
             if (is_table) {
@@ -516,11 +237,12 @@ int cmd_peaks(int argc, char **argv)
                 fprintf(f,
                         "welch: {fs_hz: %.17g, nperseg: %zu, nperseg_source: %s, noverlap: "
                         "%zu, nfft: %zu, window: %s, detrend: %s, average: %s}\n",
-                        ps.fs, wcfg->nperseg, welch.nperseg_auto ? "automatic" : "option",
-                        wcfg->noverlap, wcfg->nfft, pw_window_name(wcfg->window),
-                        pw_detrend_name(wcfg->detrend), pw_average_name(wcfg->average));
+                        pw_psd_consumer_fs(ps), wcfg->nperseg,
+                        welch.nperseg_auto ? "automatic" : "option", wcfg->noverlap, wcfg->nfft,
+                        pw_window_name(wcfg->window), pw_detrend_name(wcfg->detrend),
+                        pw_average_name(wcfg->average));
             }
-            cli_peaks_settings(f, &po, df, s.nbins ? s.freq[s.nbins - 1] : 0);
+            cli_peaks_settings(f, &po, df, s.nbins ? s.freq[s.nbins - 1] : 0, tol_hz);
             cli_peaks_thresholds(f, &s);
             fprintf(f, "runs_order: [");
             for (size_t ro = 0; ro < n_runs; ro++) {
@@ -535,7 +257,7 @@ int cmd_peaks(int argc, char **argv)
             fprintf(f, "growth_table: %s%s%s\n", growth_path ? "\"" : "",
                     growth_path ? growth_path : "null", growth_path ? "\"" : "");
             if (n_runs >= 2) {
-                rc = cli_peaks_growth(ctx, NULL, &s, po.tol_hz, po.tol_rel, f);
+                rc = cli_peaks_growth(ctx, NULL, &s, tol_hz, po.match_tolerance_rel, f);
             }
             int rc2 = cli_sidecar_close(ctx, sc);
             rc = rc ? rc : rc2;
@@ -545,7 +267,7 @@ int cmd_peaks(int argc, char **argv)
     }
     cli_spectra_free(&s);
     free(side);
-    cli_psd_stage_free(&ps);
+    pw_psd_consumer_destroy(ps);
     free(table_freq);
     pw_table_destroy(table);
     pw_campaign_destroy(campaign);
