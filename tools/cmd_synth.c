@@ -247,6 +247,13 @@ int cmd_synth(int argc, char **argv)
     if (pw_synth_write_settings(ctx, sy, cli_sidecar_file(sc)) != PW_OK) {
         rc = CLI_EX_IOERR;
     }
+    /* Every simulation setting as one line per table row (docs/settings.md); the speed table
+     * and the track seed of each run are listed under runs. */
+    fprintf(cli_sidecar_file(sc),
+            "# simulation settings of every run (speed and track_seed: per run)\n");
+    if (rc == 0 && cli_sim_sidecar(cli_sidecar_file(sc), pw_synth_sim_config(sy), 0) != 0) {
+        rc = CLI_EX_SOFTWARE;
+    }
     {
         int sr = cli_sidecar_close(ctx, sc);
         rc = rc ? rc : sr;

@@ -41,3 +41,39 @@ runs:
     wheels: "wheels [0,2,4,6]: {order: 8, depth_mm: 0.05, phase_deg: 0}, {order: 9, depth_mm: 0.032, phase_deg: 70}; wheels [1,3,5,7]: {order: 8, depth_mm: 0.042, phase_deg: 40}, {order: 9, depth_mm: 0.027, phase_deg: 130}"
     noise_seed: 2028
     track_seed: 3
+# simulation settings of every run (speed and track_seed: per run)
+solver.method: arkode
+solver.erk_order: 5
+solver.rtol: 1e-06
+solver.atol: 1e-10
+solver.atol_omega_ref: 0  # rad/s
+solver.max_step_s: 0  # s
+solver.max_steps: 10000000
+solver.fast_math: 0
+contact.model: polach
+contact.output_model: same
+contact.fastsim_nx: 12
+contact.fastsim_ny: 12
+contact.fastsim_bound: parabolic
+contact.output_fastsim_nx: 20
+contact.output_fastsim_ny: 20
+contact.output_fastsim_bound: parabolic
+contact.polach_k_a: 1
+contact.polach_k_s: 1
+contact.polach_with_spin: 1
+contact.angle_rad: auto  # rad
+contact.creep_speed_floor_mps: 1  # m/s
+track.av: 4.032e-07  # m rad
+track.aa: 2.119e-07  # m rad
+track.length_m: 2000  # m
+track.lambda_min_m: 1  # m
+track.lambda_max_m: 120  # m
+track.seed: 3
+track.components: vertical,lateral,cross-level
+track.harmonic_wavelength_m: 0  # m
+track.harmonic_z_m: 0  # m
+track.harmonic_y_m: 0  # m
+track.harmonic_cl_rad: 0  # rad
+profile.max_points: 2048
+profile.ramp_s: 2  # s
+output.dt_s: 0.0005  # s

@@ -1533,6 +1533,11 @@ double pw_synth_fs(const pw_synth *sy)
     return sy->fs;
 }
 
+const pw_sim_config *pw_synth_sim_config(const pw_synth *sy)
+{
+    return &sy->sim_cfg;
+}
+
 size_t pw_synth_channel_count(const pw_synth *sy)
 {
     return sy->n_ch;

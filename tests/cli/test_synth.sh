@@ -54,6 +54,8 @@ checks=$((checks + 1))
 checks=$((checks + 1))
 [ "$(wc -l <out/run-r1.csv)" -eq 1502 ] || fail "1501 frames + header: $(wc -l <out/run-r1.csv)"
 contains out/campaign.yaml.yaml "fir_taps: " "sidecar: filter"
+contains out/campaign.yaml.yaml "^solver.rtol: 1e-06$" "sidecar: simulation settings from the table"
+lacks out/campaign.yaml.yaml "^speed.v:" "sidecar: the speed is per run"
 contains out/campaign.yaml.yaml "speed_profile_s_kmh: \[\[0, 85\], \[3, 85\]\]" "sidecar: profile"
 contains out/campaign.yaml.yaml "noise_rms_m_s2: 0.00980665" "sidecar: noise in SI"
 contains out/campaign.yaml.yaml "argv:" "sidecar: command line"

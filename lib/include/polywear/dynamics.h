@@ -503,6 +503,9 @@ const char *pw_synth_run_name(const pw_synth *synth, size_t run);
 const char *pw_synth_run_file(const pw_synth *synth, size_t run);
 double pw_synth_run_duration(const pw_synth *synth, size_t run); /* [s] */
 double pw_synth_fs(const pw_synth *synth);                       /* logger rate [Hz] */
+/* The simulation settings every run starts from (each run sets its own speed table and track
+ * seed); valid until pw_synth_destroy. */
+const pw_sim_config *pw_synth_sim_config(const pw_synth *synth);
 size_t pw_synth_channel_count(const pw_synth *synth);
 
 /* One logger frame: time [s] = index / fs, speed [m/s], channel values in the channels'
