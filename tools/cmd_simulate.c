@@ -802,7 +802,7 @@ int cmd_simulate(int argc, char **argv)
             }
             fprintf(f, "contact_angle: \"%s\"\n",
                     isnan(cfg.contact.angle_rad) ? "atan(conicity) of the model"
-                                                 : "contact.angle_rad");
+                                                 : "given (contact.angle_rad)");
             fprintf(f, "normal_contact: \"Hertz N = C_H delta^1.5, loss of contact\"\n");
             fprintf(f, "profile_grid_points: %d\nprofile_interpolation: periodic cubic spline\n",
                     PROFILE_POINTS);

@@ -625,7 +625,7 @@ int cmd_sweep(int argc, char **argv)
             }
             fprintf(f, "contact_angle: \"%s\"\n",
                     isnan(sc_->contact.angle_rad) ? "atan(conicity) of the model"
-                                                  : "contact.angle_rad");
+                                                  : "given (contact.angle_rad)");
             fprintf(f, "track: rigid\ntrack_irregularity: %s\n",
                     sc_->track.av > 0 || sc_->track.harmonic_wavelength_m > 0 ? "\"track.*\""
                                                                               : "none");
