@@ -46,119 +46,6 @@ static void usage(FILE *f)
             "  --quiet, --verbose, --help, --version\n");
 }
 
-typedef struct {
-    const char *angle_name;
-    const char *dev_name;
-    double angle_factor; /* to rad (arc: 2/D) */
-    double dev_factor;   /* to m */
-    size_t angle_col, dev_col;
-} profile_columns;
-
-/* Find the angle and deviation columns by their unit-carrying names. */
-static int find_columns(const pw_table *t, const char *path, double diameter, profile_columns *pc)
-{
-    static const char *const angles[] = {"angle_deg", "angle_rad", "arc_m"};
-    static const char *const devs[] = {"deviation_mm", "deviation_um", "deviation_m"};
-    memset(pc, 0, sizeof *pc);
-    size_t nc = pw_table_columns(t);
-    for (size_t j = 0; j < nc; j++) {
-        const char *name = pw_table_column_name(t, j);
-        for (int a = 0; a < 3; a++) {
-            if (strcmp(name, angles[a]) == 0 && !pc->angle_name) {
-                pc->angle_name = angles[a];
-                pc->angle_col = j + 1;
-                pc->angle_factor =
-                    a == 0 ? 3.14159265358979323846 / 180.0 : (a == 1 ? 1.0 : 2.0 / diameter);
-            }
-            if (strcmp(name, devs[a]) == 0 && !pc->dev_name) {
-                pc->dev_name = devs[a];
-                pc->dev_col = j + 1;
-                pc->dev_factor = a == 0 ? 1e-3 : (a == 1 ? 1e-6 : 1.0);
-            }
-        }
-    }
-    if (!pc->angle_name || !pc->dev_name) {
-        fprintf(stderr,
-                "polywear: %s:1:1: error: the header needs an angle column (angle_deg, "
-                "angle_rad or arc_m) and a deviation column (deviation_mm, deviation_um or "
-                "deviation_m); found",
-                path);
-        for (size_t j = 0; j < nc; j++) {
-            fprintf(stderr, "%s %s", j ? "," : "", pw_table_column_name(t, j));
-        }
-        fputc('\n', stderr);
-        return CLI_EX_DATAERR;
-    }
-    return 0;
-}
-
-/* File line and 1-based character column of field `field` (0-based) of data row `row`
- * (0-based, counted as pw_table_load counts rows: after the header, skipping blank lines,
- * '#' comments and a units row that starts with a letter). 0 if not found. */
-static void locate_cell(const char *path, size_t row, size_t field, size_t *line, size_t *col)
-{
-    *line = 0;
-    *col = 0;
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        return;
-    }
-    char buf[4096];
-    char delim = ',';
-    size_t lineno = 0, data = 0;
-    while (fgets(buf, sizeof buf, f)) {
-        lineno++;
-        if (lineno == 1) {
-            const char *d = strpbrk(buf, ",;\t|");
-            delim = d ? *d : ',';
-            continue;
-        }
-        const char *p = buf;
-        while (*p == ' ' || *p == '\t') {
-            p++;
-        }
-        if (*p == '\0' || *p == '\n' || *p == '\r' || *p == '#' ||
-            ((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z'))) {
-            continue;
-        }
-        if (data++ == row) {
-            size_t k = 0, c = 1;
-            for (const char *q = buf; *q && k < field; q++, c++) {
-                if (*q == delim) {
-                    k++;
-                    if (k == field) {
-                        c++;
-                        break;
-                    }
-                }
-            }
-            *line = lineno;
-            *col = field == 0 ? 1 : c;
-            break;
-        }
-    }
-    fclose(f);
-}
-
-/* Report a library error; data errors are re-located to the file's line and character
- * column (docs/errors.md), the library knowing only the sample index and the field. */
-static int report_located(pw_context *ctx, const char *path, const profile_columns *pc)
-{
-    size_t dl = pw_context_data_line(ctx);
-    if (dl < 2) {
-        return cli_report(ctx);
-    }
-    const char *fld = pw_context_data_field(ctx);
-    size_t field = strcmp(fld, pc->angle_name) == 0 ? pc->angle_col - 1 : pc->dev_col - 1;
-    size_t line = 0, col = 0;
-    locate_cell(path, dl - 2, field, &line, &col);
-    if (line == 0) {
-        return cli_report(ctx);
-    }
-    fprintf(stderr, "polywear: %s:%zu:%zu: error: %s\n", path, line, col, pw_context_message(ctx));
-    return pw_status_exit_code(pw_context_status(ctx));
-}
-
 static int write_orders(pw_context *ctx, const char *path, const pw_roughness_order *o, size_t n)
 {
     pw_output *out = NULL;
@@ -281,7 +168,7 @@ done:
 
 /* Record what shaped the result next to an output. */
 static int sidecar(pw_context *ctx, const char *out_path, int argc, char **argv, const char *input,
-                   const profile_columns *pc, double diameter, const pw_roughness_config *cfg,
+                   const pw_wheel_profile *prof, double diameter, const pw_roughness_config *cfg,
                    const pw_roughness_summary *s, const pw_roughness_order *o, const char *role)
 {
     cli_sidecar *sc = cli_sidecar_open(ctx, out_path, CMD, argc, argv);
@@ -291,7 +178,8 @@ static int sidecar(pw_context *ctx, const char *out_path, int argc, char **argv,
     FILE *f = cli_sidecar_file(sc);
     fprintf(f, "output_role: %s\n", role);
     fprintf(f, "input: \"%s\"\n", input);
-    fprintf(f, "angle_column: %s\ndeviation_column: %s\n", pc->angle_name, pc->dev_name);
+    fprintf(f, "angle_column: %s\ndeviation_column: %s\n", pw_wheel_profile_angle_column(prof),
+            pw_wheel_profile_deviation_column(prof));
     fprintf(f, "wheel_diameter_m: %.10g\n", diameter);
     fprintf(f, "grid_points: %zu\nresampled: %s\nclosed_profile: %s\n", s->grid_points,
             s->resampled ? "true  # linear interpolation onto the uniform grid" : "false",
@@ -443,34 +331,18 @@ int cmd_roughness(int argc, char **argv)
         pw_context_destroy(ctx);
         return rc;
     }
-    pw_table *t = NULL;
+    pw_wheel_profile *prof = NULL;
     pw_roughness *rg = NULL;
-    double *theta = NULL, *dev = NULL;
     pw_roughness_order *orders = NULL;
     pw_roughness_band bands[128];
     size_t nb = 0;
-    if (pw_table_load(ctx, input, &t) != PW_OK) {
+    if (pw_wheel_profile_load(ctx, input, diameter, &prof) != PW_OK) {
         rc = cli_report(ctx);
         goto done;
     }
-    profile_columns pc;
-    rc = find_columns(t, input, diameter, &pc);
-    if (rc) {
-        goto done;
-    }
-    size_t n = pw_table_rows(t);
-    const double *acol = pw_table_column(ctx, t, pc.angle_name);
-    const double *dcol = pw_table_column(ctx, t, pc.dev_name);
-    theta = malloc((n ? n : 1) * sizeof *theta);
-    dev = malloc((n ? n : 1) * sizeof *dev);
-    if (!acol || !dcol || !theta || !dev) {
-        rc = acol && dcol ? CLI_EX_SOFTWARE : cli_report(ctx);
-        goto done;
-    }
-    for (size_t i = 0; i < n; i++) {
-        theta[i] = acol[i] * pc.angle_factor; /* unit conversion at the I/O edge */
-        dev[i] = dcol[i] * pc.dev_factor;
-    }
+    size_t n = pw_wheel_profile_size(prof);
+    const double *theta = pw_wheel_profile_angles(prof);
+    const double *dev = pw_wheel_profile_deviations(prof);
     pw_roughness_config cfg;
     pw_roughness_config_init(&cfg);
     cfg.wheel_diameter_m = diameter;
@@ -478,11 +350,9 @@ int cmd_roughness(int argc, char **argv)
     cfg.max_order = max_order;
     cfg.closure_tolerance_m = closure_um * 1e-6;
     cfg.data_file = input;
-    cfg.first_line = 2; /* sample i is reported as line i + 2, then re-located by report_located */
-    cfg.angle_column = pc.angle_col;
-    cfg.angle_field = pc.angle_name;
-    cfg.deviation_column = pc.dev_col;
-    cfg.deviation_field = pc.dev_name;
+    cfg.first_line = 2; /* sample i is reported as line i + 2, then re-located to the file */
+    cfg.angle_field = pw_wheel_profile_angle_column(prof);
+    cfg.deviation_field = pw_wheel_profile_deviation_column(prof);
     if (pw_roughness_create(ctx, &cfg, n < 8 ? 8 : n, &rg) != PW_OK) {
         rc = cli_report(ctx);
         goto done;
@@ -495,7 +365,8 @@ int cmd_roughness(int argc, char **argv)
     }
     pw_roughness_summary s;
     if (pw_roughness_execute(rg, theta, dev, n, orders, cap, &s) != PW_OK) {
-        rc = report_located(ctx, input, &pc);
+        pw_wheel_profile_locate_error(ctx, prof, cfg.first_line);
+        rc = cli_report(ctx);
         goto done;
     }
     if (pw_roughness_bands(ctx, orders, s.n_orders, bands, 128, &nb) != PW_OK) {
@@ -515,12 +386,12 @@ int cmd_roughness(int argc, char **argv)
     }
     rc = write_orders(ctx, out_path, orders, s.n_orders);
     if (!rc) {
-        rc = sidecar(ctx, out_path, argc, argv, input, &pc, diameter, &cfg, &s, orders, "orders");
+        rc = sidecar(ctx, out_path, argc, argv, input, prof, diameter, &cfg, &s, orders, "orders");
     }
     if (!rc && bands_path) {
         rc = write_bands(ctx, bands_path, bands, nb);
         if (!rc) {
-            rc = sidecar(ctx, bands_path, argc, argv, input, &pc, diameter, &cfg, &s, orders,
+            rc = sidecar(ctx, bands_path, argc, argv, input, prof, diameter, &cfg, &s, orders,
                          "bands");
         }
     }
@@ -528,16 +399,14 @@ int cmd_roughness(int argc, char **argv)
         rc = draw_plot(ctx, plot_path, input, diameter, theta, dev, n - (s.closed ? 1 : 0), orders,
                        s.n_orders, bands, nb);
         if (!rc) {
-            rc =
-                sidecar(ctx, plot_path, argc, argv, input, &pc, diameter, &cfg, &s, orders, "plot");
+            rc = sidecar(ctx, plot_path, argc, argv, input, prof, diameter, &cfg, &s, orders,
+                         "plot");
         }
     }
 done:
     free(orders);
-    free(theta);
-    free(dev);
     pw_roughness_destroy(rg);
-    pw_table_destroy(t);
+    pw_wheel_profile_destroy(prof);
     rc = cli_outputs_end(ctx, rc);
     pw_context_destroy(ctx);
     return rc;

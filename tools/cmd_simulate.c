@@ -263,60 +263,31 @@ static void write_header(FILE *f, const pw_model *m, const run_state *rs, size_t
 static int load_profile(pw_context *ctx, const char *path, size_t harmonics, double diameter,
                         double *grid, size_t n_grid, double *depth_out)
 {
-    pw_table *t = NULL;
-    if (pw_table_load(ctx, path, &t) != PW_OK) {
+    pw_wheel_profile *prof = NULL;
+    if (pw_wheel_profile_load(ctx, path, diameter, &prof) != PW_OK) {
         return cli_report(ctx);
     }
-    static const char *const angles[] = {"angle_deg", "angle_rad", "arc_m"};
-    static const char *const devs[] = {"deviation_mm", "deviation_um", "deviation_m"};
-    const double dev_f[] = {1e-3, 1e-6, 1.0};
-    int ia = -1, id = -1;
-    for (size_t j = 0; j < pw_table_columns(t); j++) {
-        const char *name = pw_table_column_name(t, j);
-        for (int k = 0; k < 3; k++) {
-            if (strcmp(name, angles[k]) == 0 && ia < 0) {
-                ia = k;
-            }
-            if (strcmp(name, devs[k]) == 0 && id < 0) {
-                id = k;
-            }
-        }
-    }
-    if (ia < 0 || id < 0) {
-        fprintf(stderr,
-                "polywear: %s:1:1: error: the header needs an angle column (angle_deg, angle_rad "
-                "or arc_m) and a deviation column (deviation_mm, deviation_um or deviation_m)\n",
-                path);
-        pw_table_destroy(t);
-        return CLI_EX_DATAERR;
-    }
-    size_t n = pw_table_rows(t);
-    const double *ac = pw_table_column(ctx, t, angles[ia]);
-    const double *dc = pw_table_column(ctx, t, devs[id]);
-    double *th = calloc(n ? n : 1, sizeof *th), *dv = calloc(n ? n : 1, sizeof *dv);
+    size_t n = pw_wheel_profile_size(prof);
+    const double *th = pw_wheel_profile_angles(prof), *dv = pw_wheel_profile_deviations(prof);
     pw_roughness_order *ord = calloc(harmonics, sizeof *ord);
     int rc = 0;
-    if (!th || !dv || !ord || !ac || !dc) {
-        rc = ac && dc ? CLI_EX_SOFTWARE : cli_report(ctx);
+    if (!ord) {
+        rc = CLI_EX_SOFTWARE;
         goto done;
-    }
-    double af = ia == 0 ? PI_ / 180 : ia == 1 ? 1.0 : 2.0 / diameter; /* to rad */
-    for (size_t i = 0; i < n; i++) {
-        th[i] = ac[i] * af;
-        dv[i] = dc[i] * dev_f[id];
     }
     pw_roughness_config rc_cfg;
     pw_roughness_config_init(&rc_cfg);
     rc_cfg.wheel_diameter_m = diameter;
     rc_cfg.data_file = path;
-    rc_cfg.angle_field = angles[ia];
-    rc_cfg.deviation_field = devs[id];
+    rc_cfg.angle_field = pw_wheel_profile_angle_column(prof);
+    rc_cfg.deviation_field = pw_wheel_profile_deviation_column(prof);
     /* Orders above the input's resolution do not exist: keep at most (n - 1)/2. */
     rc_cfg.max_order = n >= 3 && harmonics > (n - 1) / 2 ? (n - 1) / 2 : harmonics;
     pw_roughness *ra = NULL;
     pw_roughness_summary sum;
     if (pw_roughness_create(ctx, &rc_cfg, n < 8 ? 8 : n, &ra) != PW_OK ||
         pw_roughness_execute(ra, th, dv, n, ord, harmonics, &sum) != PW_OK) {
+        pw_wheel_profile_locate_error(ctx, prof, rc_cfg.first_line);
         rc = cli_report(ctx);
         pw_roughness_destroy(ra);
         goto done;
@@ -332,10 +303,8 @@ static int load_profile(pw_context *ctx, const char *path, size_t harmonics, dou
     }
     *depth_out = sum.depth_m;
 done:
-    free(th);
-    free(dv);
     free(ord);
-    pw_table_destroy(t);
+    pw_wheel_profile_destroy(prof);
     return rc;
 }
 

@@ -571,8 +571,8 @@ static pw_status add_oor(loader *L, const pw_yaml_node *node, const char *path, 
     pw_context *ctx = L->ctx;
     char full[4096];
     resolve(L, path, full, sizeof full);
-    pw_table *t = NULL;
-    pw_status st = pw_table_load(ctx, full, &t);
+    pw_wheel_profile *prof = NULL;
+    pw_status st = pw_wheel_profile_load(ctx, full, L->sy->wheel_diameter, &prof);
     if (st != PW_OK) {
         if (st == PW_ENOENT || st == PW_EIO) {
             char msg[1024];
@@ -581,52 +581,20 @@ static pw_status add_oor(loader *L, const pw_yaml_node *node, const char *path, 
         }
         return st;
     }
-    static const char *const angles[] = {"angle_deg", "angle_rad", "arc_m"};
-    static const char *const devs[] = {"deviation_mm", "deviation_um", "deviation_m"};
-    const double dev_f[] = {1e-3, 1e-6, 1.0};
-    int ia = -1, id = -1;
-    for (size_t j = 0; j < pw_table_columns(t); j++) {
-        const char *name = pw_table_column_name(t, j);
-        for (int k = 0; k < 3; k++) {
-            if (strcmp(name, angles[k]) == 0 && ia < 0) {
-                ia = k;
-            }
-            if (strcmp(name, devs[k]) == 0 && id < 0) {
-                id = k;
-            }
-        }
-    }
-    size_t n = pw_table_rows(t);
-    double *th = NULL, *dv = NULL;
-    pw_roughness_order *ord = NULL;
+    size_t n = pw_wheel_profile_size(prof);
+    const double *th = pw_wheel_profile_angles(prof), *dv = pw_wheel_profile_deviations(prof);
     pw_roughness *ra = NULL;
-    if (ia < 0 || id < 0 || n < 8) {
-        st = PW_FAIL_AT(ctx, PW_EDATA, full, 1, 1, NULL,
-                        "a wheel OOR file needs an angle column (angle_deg, angle_rad or arc_m), "
-                        "a deviation column (deviation_mm, deviation_um or deviation_m) and at "
-                        "least 8 rows");
+    pw_roughness_order *ord = pw_calloc(ctx, harmonics, sizeof *ord);
+    if (!ord) {
+        st = PW_ENOMEM;
         goto done;
-    }
-    const double *ac = pw_table_column(ctx, t, angles[ia]);
-    const double *dc = pw_table_column(ctx, t, devs[id]);
-    th = pw_calloc(ctx, n, sizeof *th);
-    dv = pw_calloc(ctx, n, sizeof *dv);
-    ord = pw_calloc(ctx, harmonics, sizeof *ord);
-    if (!ac || !dc || !th || !dv || !ord) {
-        st = pw_context_status(ctx) != PW_OK ? pw_context_status(ctx) : PW_ENOMEM;
-        goto done;
-    }
-    double af = ia == 0 ? PW_PI / 180 : ia == 1 ? 1.0 : 2.0 / L->sy->wheel_diameter;
-    for (size_t i = 0; i < n; i++) {
-        th[i] = ac[i] * af;
-        dv[i] = dc[i] * dev_f[id];
     }
     pw_roughness_config rc;
     pw_roughness_config_init(&rc);
     rc.wheel_diameter_m = L->sy->wheel_diameter;
     rc.data_file = full;
-    rc.angle_field = angles[ia];
-    rc.deviation_field = devs[id];
+    rc.angle_field = pw_wheel_profile_angle_column(prof);
+    rc.deviation_field = pw_wheel_profile_deviation_column(prof);
     rc.max_order = harmonics > (n - 1) / 2 ? (n - 1) / 2 : harmonics;
     if (2 * rc.max_order >= n_grid) {
         rc.max_order = (n_grid - 1) / 2;
@@ -635,6 +603,7 @@ static pw_status add_oor(loader *L, const pw_yaml_node *node, const char *path, 
     st = pw_roughness_create(ctx, &rc, n, &ra);
     st = st ? st : pw_roughness_execute(ra, th, dv, n, ord, harmonics, &sum);
     if (st != PW_OK) {
+        st = pw_wheel_profile_locate_error(ctx, prof, rc.first_line);
         goto done;
     }
     for (size_t k = 0; k < n_grid; k++) {
@@ -647,10 +616,8 @@ static pw_status add_oor(loader *L, const pw_yaml_node *node, const char *path, 
     }
 done:
     pw_roughness_destroy(ra);
-    pw_free(ctx, th);
-    pw_free(ctx, dv);
     pw_free(ctx, ord);
-    pw_table_destroy(t);
+    pw_wheel_profile_destroy(prof);
     return st;
 }
 

@@ -180,4 +180,19 @@ size_t pw_csv_header_find(const pw_csv_header *hdr, const char *name);
 pw_status pw_csv_header_missing(pw_context *ctx, const char *path, const pw_csv_header *hdr,
                                 const char *name, const char *what);
 
+/* ---- Small tables: locations for the format loaders built on them ------------------------- */
+
+/* pw_table_load that also records the file line of every data row and the character column
+ * of every cell, for loaders that check values and report them as FILE:LINE:COL. */
+pw_status pw_table_load_located(pw_context *ctx, const char *path, pw_table **out);
+/* Unit text of a column (units row, else header decoration), NULL when none. */
+const char *pw_table_column_unit(const pw_table *table, size_t column);
+size_t pw_table_header_line(const pw_table *table);
+/* 1-based character column of header cell `column`. */
+size_t pw_table_header_column(const pw_table *table, size_t column);
+/* 1-based file line of data row `row`, 0 unless loaded with pw_table_load_located. */
+size_t pw_table_row_line(const pw_table *table, size_t row);
+/* 1-based character column of cell (row, column), 0 unless loaded located. */
+size_t pw_table_cell_column(const pw_table *table, size_t row, size_t column);
+
 #endif

@@ -17,8 +17,40 @@ struct pw_table {
     size_t rows, cols;
     char **names;
     char **bare;
+    char **units; /* unit text per column (units row, else decoration), NULL: none */
     double *data; /* column-major: column j at data + j*rows */
+    size_t header_line;
+    size_t *header_cols; /* 1-based character column of each header cell */
+    size_t *row_lines;   /* 1-based file line of each data row (pw_table_load_located) */
+    size_t *cell_cols;   /* 1-based character column of each cell, row-major (located) */
 };
+
+/* Growable array of sizes (row lines, cell columns of a located load). */
+typedef struct {
+    size_t *data;
+    size_t size, cap;
+} svec;
+
+static pw_status svec_push(pw_context *ctx, svec *v, size_t value)
+{
+    if (v->size == v->cap) {
+        size_t nc = v->cap ? 2 * v->cap : 256;
+        size_t *q = pw_realloc(ctx, v->data, nc * sizeof *q);
+        if (!q) {
+            return PW_ENOMEM;
+        }
+        v->data = q;
+        v->cap = nc;
+    }
+    v->data[v->size++] = value;
+    return PW_OK;
+}
+
+static void svec_free(pw_context *ctx, svec *v)
+{
+    pw_free(ctx, v->data);
+    memset(v, 0, sizeof *v);
+}
 
 typedef struct {
     pw_context *ctx;
@@ -31,6 +63,12 @@ typedef struct {
     pw_status err;
     size_t err_field;
     char msg[400];
+    int locate; /* record the line of each row and the column of each cell */
+    const pw_linesrc *src;
+    const char *line; /* raw line being parsed (for the cell columns) */
+    size_t len;
+    svec lines; /* row lines while loading */
+    svec cols;  /* cell columns while loading, row-major */
 } tload;
 
 static void t_field(void *s, size_t len, void *data)
@@ -75,10 +113,26 @@ static void t_row(int c, void *data)
         t->err_field = nf < t->n_cols ? nf : t->n_cols;
         snprintf(t->msg, sizeof t->msg, "%s row: %zu fields, the header has %zu",
                  nf < t->n_cols ? "truncated" : "overlong", nf, t->n_cols);
+        return;
+    }
+    if (t->locate) {
+        /* A row ends on the line being parsed (a quoted newline would make it start earlier;
+         * polywear's small tables have none). */
+        if (svec_push(t->ctx, &t->lines, t->src->line_no) != PW_OK) {
+            t->err = PW_ENOMEM;
+            return;
+        }
+        for (size_t j = 0; j < t->n_cols; j++) {
+            size_t col = t->line ? pw_field_column(t->line, t->len, t->hdr->delim, j, 0) : 0;
+            if (svec_push(t->ctx, &t->cols, col) != PW_OK) {
+                t->err = PW_ENOMEM;
+                return;
+            }
+        }
     }
 }
 
-pw_status pw_table_load(pw_context *ctx, const char *path, pw_table **out)
+static pw_status table_load(pw_context *ctx, const char *path, int locate, pw_table **out)
 {
     *out = NULL;
     pw_csv_header hdr;
@@ -97,6 +151,8 @@ pw_status pw_table_load(pw_context *ctx, const char *path, pw_table **out)
     t.n_cols = hdr.n_cols;
     t.hdr = &hdr;
     t.skip = 1 + (size_t)hdr.has_units_row;
+    t.locate = locate;
+    t.src = &src;
     st = pw_linesrc_open(ctx, &src, path, 1 << 20);
     if (st != PW_OK) {
         goto done;
@@ -115,6 +171,8 @@ pw_status pw_table_load(pw_context *ctx, const char *path, pw_table **out)
         if (p.pstate == 0 && pw_line_is_skippable(line, len)) {
             continue;
         }
+        t.line = line;
+        t.len = len;
         csv_parse(&p, line, len, t_field, t_row, &t);
         if (t.err) {
             break;
@@ -152,15 +210,26 @@ pw_status pw_table_load(pw_context *ctx, const char *path, pw_table **out)
     tab->rows = hdr.n_cols ? t.vals.size / hdr.n_cols : 0;
     tab->names = pw_calloc(ctx, hdr.n_cols, sizeof *tab->names);
     tab->bare = pw_calloc(ctx, hdr.n_cols, sizeof *tab->bare);
+    tab->units = pw_calloc(ctx, hdr.n_cols, sizeof *tab->units);
+    tab->header_cols = pw_calloc(ctx, hdr.n_cols, sizeof *tab->header_cols);
     tab->data = pw_calloc(ctx, tab->rows * tab->cols, sizeof *tab->data);
-    if (!tab->names || !tab->bare || !tab->data) {
+    if (!tab->names || !tab->bare || !tab->units || !tab->header_cols || !tab->data) {
         st = PW_ENOMEM;
         goto done;
+    }
+    tab->header_line = hdr.header_line;
+    if (locate) {
+        tab->row_lines = t.lines.data;
+        tab->cell_cols = t.cols.data;
+        memset(&t.lines, 0, sizeof t.lines);
+        memset(&t.cols, 0, sizeof t.cols);
     }
     for (size_t j = 0; j < tab->cols; j++) {
         tab->names[j] = pw_pool_strdup(ctx, &tab->pool, hdr.cells[j]);
         tab->bare[j] = pw_pool_strdup(ctx, &tab->pool, hdr.names[j]);
-        if (!tab->names[j] || !tab->bare[j]) {
+        tab->units[j] = hdr.units[j] ? pw_pool_strdup(ctx, &tab->pool, hdr.units[j]) : NULL;
+        tab->header_cols[j] = hdr.cols[j];
+        if (!tab->names[j] || !tab->bare[j] || (hdr.units[j] && !tab->units[j])) {
             st = PW_ENOMEM;
             goto done;
         }
@@ -177,6 +246,8 @@ done:
         pw_linesrc_close(&src);
     }
     pw_dvec_free(ctx, &t.vals);
+    svec_free(ctx, &t.lines);
+    svec_free(ctx, &t.cols);
     pw_csv_header_free(ctx, &hdr);
     if (st != PW_OK) {
         pw_table_destroy(tab);
@@ -184,6 +255,16 @@ done:
     }
     *out = tab;
     return PW_OK;
+}
+
+pw_status pw_table_load(pw_context *ctx, const char *path, pw_table **out)
+{
+    return table_load(ctx, path, 0, out);
+}
+
+pw_status pw_table_load_located(pw_context *ctx, const char *path, pw_table **out)
+{
+    return table_load(ctx, path, 1, out);
 }
 
 void pw_table_destroy(pw_table *table)
@@ -194,6 +275,10 @@ void pw_table_destroy(pw_table *table)
     pw_context *ctx = table->ctx;
     pw_free(ctx, table->names);
     pw_free(ctx, table->bare);
+    pw_free(ctx, table->units);
+    pw_free(ctx, table->header_cols);
+    pw_free(ctx, table->row_lines);
+    pw_free(ctx, table->cell_cols);
     pw_free(ctx, table->data);
     pw_pool_free(ctx, &table->pool);
     pw_free(ctx, table);
@@ -236,4 +321,31 @@ const double *pw_table_column(pw_context *ctx, const pw_table *table, const char
                    table->cols ? table->names[0] : "");
     }
     return NULL;
+}
+
+const char *pw_table_column_unit(const pw_table *table, size_t column)
+{
+    return column < table->cols ? table->units[column] : NULL;
+}
+
+size_t pw_table_header_line(const pw_table *table)
+{
+    return table->header_line;
+}
+
+size_t pw_table_header_column(const pw_table *table, size_t column)
+{
+    return column < table->cols ? table->header_cols[column] : 0;
+}
+
+size_t pw_table_row_line(const pw_table *table, size_t row)
+{
+    return table->row_lines && row < table->rows ? table->row_lines[row] : 0;
+}
+
+size_t pw_table_cell_column(const pw_table *table, size_t row, size_t column)
+{
+    return table->cell_cols && row < table->rows && column < table->cols
+               ? table->cell_cols[row * table->cols + column]
+               : 0;
 }

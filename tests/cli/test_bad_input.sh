@@ -1,9 +1,11 @@
 #!/bin/sh
-# test_bad_input.sh POLYWEAR SOURCE_DIR WORK_DIR — run `polywear info` on every case of the
-# bad-input corpus (tests/bad-input/<case>.{csv,yaml} + <case>.expect) and check the exit code
-# and that stderr contains the expected "FILE:LINE:COL: error: ..." text.
+# test_bad_input.sh POLYWEAR SOURCE_DIR WORK_DIR — run `polywear info` (or the command the case
+# names) on every case of the bad-input corpus (tests/bad-input/<case>.{csv,yaml} +
+# <case>.expect) and check the exit code and that stderr contains the expected
+# "FILE:LINE:COL: error: ..." text.
 #
-# <case>.expect holds lines KEY=VALUE: args= (extra options), exit= (expected exit code),
+# <case>.expect holds lines KEY=VALUE: cmd= (optional: command instead of info, e.g.
+# roughness for wheel profiles), args= (extra options), exit= (expected exit code),
 # stderr= (substring of stderr), input= (optional: input file instead of <case>.csv/.yaml).
 set -u
 BIN=$1
@@ -14,6 +16,7 @@ fresh_work_dir
 DIR=$SRC/tests/bad-input
 for exp in "$DIR"/*.expect; do
     case=$(basename "$exp" .expect)
+    cmd=$(sed -n 's/^cmd=//p' "$exp")
     args=$(sed -n 's/^args=//p' "$exp")
     want_exit=$(sed -n 's/^exit=//p' "$exp")
     want_err=$(sed -n 's/^stderr=//p' "$exp")
@@ -24,7 +27,7 @@ for exp in "$DIR"/*.expect; do
     checks=$((checks + 1))
     # Run inside the corpus folder so that messages carry the bare file name.
     # shellcheck disable=SC2086
-    (cd "$DIR" && "$BIN" info $args "$input") >"$WORK/$case.out" 2>"$WORK/$case.err"
+    (cd "$DIR" && "$BIN" "${cmd:-info}" $args "$input") >"$WORK/$case.out" 2>"$WORK/$case.err"
     got_exit=$?
     if [ "$got_exit" != "$want_exit" ]; then
         fail "$case: exit $got_exit, want $want_exit; stderr:"

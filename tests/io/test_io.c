@@ -10,6 +10,7 @@ int suite_real(void);
 int suite_misc(void);
 int suite_par(void);
 int suite_output(void);
+int suite_profile(void);
 
 int main(void)
 {
@@ -20,6 +21,7 @@ int main(void)
     failed += suite_misc();
     failed += suite_par();
     failed += suite_output();
+    failed += suite_profile();
     fprintf(stderr, "test_io: %d suite(s) failed\n", failed);
     return failed ? 1 : 0;
 }

@@ -182,6 +182,78 @@ const char *pw_table_column_name(const pw_table *table, size_t column);
 /* Column values (rows() of them), or NULL with PW_EDATA + did-you-mean when absent. */
 const double *pw_table_column(pw_context *ctx, const pw_table *table, const char *name);
 
+/* ---- Wheel circumferential profile (out-of-roundness) --------------------------------------
+ *
+ * Radius deviation r(θ) of a wheel's running circle over one revolution, in SI: angles [rad],
+ * deviations [m], plus the nominal diameter [m] and where the profile came from. A profile is
+ * either uniform (θ_k = 2π k / n, k = 0..n-1: a grid made here, or a file written that way)
+ * or the samples of a measurement as read (any strictly increasing angles; the roughness
+ * analysis resamples those onto its grid, docs/roughness.md).
+ *
+ * File format (docs/formats.md): CSV with a header row, one angle column and one deviation
+ * column, named with their unit:
+ *   angle:     angle_deg [°], angle_rad [rad] or arc_m [m of arc along the tread, θ = 2 s / D]
+ *   deviation: deviation_mm [mm], deviation_um [µm] or deviation_m [m]
+ * Other columns are ignored; the first angle and the first deviation column count. Comment
+ * lines (#), blank lines, a units row, BOM, CRLF and the delimiters , ; TAB | are accepted as
+ * for every polywear table. */
+
+typedef struct pw_wheel_profile pw_wheel_profile;
+
+/* A uniform profile of n points (θ_k = 2π k / n, deviations 0, to be filled through
+ * pw_wheel_profile_deviations_mut).
+ *   n          : grid points, 8 <= n <= 10^8
+ *   diameter_m : nominal wheel diameter [m], > 0, or NaN when unknown
+ *   source     : provenance text ("polygon list", a file name, ...), NULL: "" */
+pw_status pw_wheel_profile_create(pw_context *ctx, size_t n, double diameter_m, const char *source,
+                                  pw_wheel_profile **out);
+
+/* Load a profile CSV (format above), converting to SI once. The samples are kept as read.
+ *   diameter_m : nominal wheel diameter [m], > 0; needed for an arc_m column (PW_EINVAL
+ *                without), else stored as given (NaN: unknown)
+ * Errors, located FILE:LINE:COL with the column name as field: PW_ENOENT/PW_EIO (file),
+ * PW_EDATA for a non-numeric or missing cell, a row of the wrong length, a header without an
+ * angle or a deviation column ("the header needs ..." at 1:1 of the header), an angle_* or
+ * deviation_* column with an unknown unit (at its header cell), fewer than 8 points, angles
+ * that do not increase strictly (at the offending cell). */
+pw_status pw_wheel_profile_load(pw_context *ctx, const char *path, double diameter_m,
+                                pw_wheel_profile **out);
+
+/* Write the profile as CSV: a comment line with the provenance and the nominal diameter, the
+ * header angle_rad,deviation_m and one row per sample with 17 significant digits, so that
+ * pw_wheel_profile_load gives back the same doubles. PW_EIO on a write error. */
+pw_status pw_wheel_profile_save(pw_context *ctx, const pw_wheel_profile *profile, FILE *f);
+
+/* NULL is a no-op. */
+void pw_wheel_profile_destroy(pw_wheel_profile *profile);
+
+size_t pw_wheel_profile_size(const pw_wheel_profile *profile);
+const double *pw_wheel_profile_angles(const pw_wheel_profile *profile);     /* [rad] */
+const double *pw_wheel_profile_deviations(const pw_wheel_profile *profile); /* [m] */
+double *pw_wheel_profile_deviations_mut(pw_wheel_profile *profile);         /* [m] */
+/* 1 when θ_k = 2π k / n exactly (made by pw_wheel_profile_create, or a file read whose angles
+ * are that grid to the last bit). */
+int pw_wheel_profile_is_uniform(const pw_wheel_profile *profile);
+double pw_wheel_profile_diameter(const pw_wheel_profile *profile); /* [m], NaN if unknown */
+/* Provenance: the file path for a loaded profile, else the text given at creation. */
+const char *pw_wheel_profile_source(const pw_wheel_profile *profile);
+/* Column names as found in the file ("angle_deg", "deviation_mm"); "angle_rad" and
+ * "deviation_m" for a profile made by pw_wheel_profile_create. */
+const char *pw_wheel_profile_angle_column(const pw_wheel_profile *profile);
+const char *pw_wheel_profile_deviation_column(const pw_wheel_profile *profile);
+/* File line of sample i and character column of its angle (angle != 0) or deviation cell;
+ * 0 for a profile not loaded from a file or i out of range. */
+size_t pw_wheel_profile_line(const pw_wheel_profile *profile, size_t i);
+size_t pw_wheel_profile_column(const pw_wheel_profile *profile, size_t i, int angle);
+
+/* Re-locate the context's last error to the profile's file. An analysis of the samples (e.g.
+ * pw_roughness_execute with data_file = the profile's source) reports a bad sample i at line
+ * first_line + i and names the angle or deviation column as field; this rewrites that
+ * location to the sample's real FILE:LINE:COL (comment and blank lines, units row counted).
+ * Other errors are left alone. Returns the context's status. */
+pw_status pw_wheel_profile_locate_error(pw_context *ctx, const pw_wheel_profile *profile,
+                                        size_t first_line);
+
 /* ---- Output files: written to a temporary, renamed into place on commit ------------- */
 
 typedef struct pw_output pw_output;
