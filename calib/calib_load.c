@@ -12,8 +12,6 @@
 
 #include "polywear/io.h"
 
-#include "polywear/io.h"
-
 #include <fnmatch.h>
 #include <math.h>
 #include <stdint.h>
@@ -705,34 +703,6 @@ static pw_status string_list(loader *L, const pw_yaml_node *node, const char *fi
     return PW_OK;
 }
 
-/* Split a CSV line in place (no quoting in polywear's own outputs; quotes are stripped). */
-static size_t split_csv(char *line, char **cells, size_t max)
-{
-    size_t n = 0;
-    char *p = line;
-    while (n < max) {
-        cells[n++] = p;
-        char *c = strchr(p, ',');
-        if (!c) {
-            break;
-        }
-        *c = '\0';
-        p = c + 1;
-    }
-    for (size_t i = 0; i < n; i++) {
-        char *s = cells[i];
-        size_t len = strlen(s);
-        while (len && (s[len - 1] == '\n' || s[len - 1] == '\r' || s[len - 1] == ' ')) {
-            s[--len] = '\0';
-        }
-        if (len >= 2 && s[0] == '"' && s[len - 1] == '"') {
-            s[len - 1] = '\0';
-            cells[i] = s + 1;
-        }
-    }
-    return n;
-}
-
 static pw_status parse_peaks(loader *L, const pw_yaml_node *node)
 {
     static const char *const keys[] = {"file",    "runs",   "channels",          "fmin_hz",
@@ -779,71 +749,33 @@ static pw_status parse_peaks(loader *L, const pw_yaml_node *node)
         return PW_ENOMEM;
     }
     const char *path = cal->peaks_path;
-    FILE *f = fopen(path, "r");
-    if (!f) {
+    pw_peak_table *tab = NULL;
+    st = pw_peak_table_load(L->ctx, path, &tab);
+    if (st == PW_ENOENT) {
         return pw_yaml_fail(L->ctx, PW_ENOENT, L->doc, fnode, "file", "cannot open peaks file '%s'",
                             path);
     }
-    char line[4096];
-    char *cells[32];
-    size_t lineno = 0, col_run = SIZE_MAX, col_ch = SIZE_MAX, col_f = SIZE_MAX, col_z = SIZE_MAX,
-           col_p = SIZE_MAX, n_cols = 0, kept = 0;
-    st = PW_OK;
-    while (st == PW_OK && fgets(line, sizeof line, f)) {
-        lineno++;
-        size_t nc = split_csv(line, cells, 32);
-        if (lineno == 1) {
-            n_cols = nc;
-            for (size_t c = 0; c < nc; c++) {
-                if (!strcmp(cells[c], "run")) {
-                    col_run = c;
-                } else if (!strcmp(cells[c], "channel")) {
-                    col_ch = c;
-                } else if (!strcmp(cells[c], "frequency_hz")) {
-                    col_f = c;
-                } else if (!strcmp(cells[c], "damping_ratio")) {
-                    col_z = c;
-                } else if (!strcmp(cells[c], "prominence_db")) {
-                    col_p = c;
-                }
-            }
-            if (col_ch == SIZE_MAX || col_f == SIZE_MAX) {
-                st = PW_FAIL_AT(L->ctx, PW_EDATA, path, 1, 1,
-                                col_f == SIZE_MAX ? "frequency_hz" : "channel",
-                                "peaks CSV needs the columns channel and frequency_hz (the "
-                                "output of polywear peaks)");
-            }
-            continue;
-        }
-        if (nc == 1 && cells[0][0] == '\0') {
-            continue; /* blank line */
-        }
-        if (nc != n_cols) {
-            st = PW_FAIL_AT(L->ctx, PW_EDATA, path, lineno, 1, NULL,
-                            "%zu fields, the header has %zu", nc, n_cols);
-            break;
-        }
-        const char *run = col_run != SIZE_MAX ? cells[col_run] : "";
-        const char *ch = cells[col_ch];
-        char *end;
-        double fr = strtod(cells[col_f], &end);
-        if (end == cells[col_f] || *end || !isfinite(fr) || fr <= 0) {
-            size_t colno = 1;
-            for (size_t c = 0; c < col_f; c++) {
-                colno += strlen(cells[c]) + 1;
-            }
-            st = PW_FAIL_AT(L->ctx, PW_EDATA, path, lineno, colno, "frequency_hz",
-                            "bad frequency '%s'", cells[col_f]);
-            break;
-        }
-        double prom = col_p != SIZE_MAX ? strtod(cells[col_p], NULL) : INFINITY;
-        double zeta = col_z != SIZE_MAX ? strtod(cells[col_z], NULL) : NAN;
+    if (st != PW_OK) {
+        return st;
+    }
+    /* Without a prominence column every peak passes the prominence filter. */
+    const int has_prom = pw_peak_table_has_column(tab, "prominence_db");
+    size_t kept = 0;
+    for (size_t i = 0; st == PW_OK && i < pw_peak_table_size(tab); i++) {
+        const pw_peak_row *row = pw_peak_table_row(tab, i);
+        size_t lineno = pw_peak_table_line(tab, i);
+        const char *run = row->run;
+        const char *ch = row->channel;
+        double fr = row->frequency_hz;
+        double prom = has_prom ? row->prominence_db : INFINITY;
+        double zeta = row->damping_ratio;
         if (!in_list(run, runs, n_runs) || !in_list(ch, chans, n_chans) || fr < fmin || fr > fmax ||
             !(prom >= min_prom)) {
             continue;
         }
         const unsigned char *mask;
-        if ((st = channel_mask(L, ch, path, lineno, col_ch + 1, &mask)) != PW_OK) {
+        if ((st = channel_mask(L, ch, path, lineno, pw_peak_table_cell_column(tab, i, "channel"),
+                               &mask)) != PW_OK) {
             break;
         }
         cal_target *t;
@@ -870,10 +802,7 @@ static pw_status parse_peaks(loader *L, const pw_yaml_node *node)
         st = group_index(L, buf, &t->group);
         kept++;
     }
-    if (st == PW_OK && ferror(f)) {
-        st = PW_FAIL_AT(L->ctx, PW_EIO, path, lineno, 0, NULL, "read error");
-    }
-    fclose(f);
+    pw_peak_table_destroy(tab);
     if (st == PW_OK && kept == 0) {
         st = pw_yaml_fail(L->ctx, PW_EDATA, L->doc, node, "peaks",
                           "no peak of '%s' passes the filters (runs, channels, band, "

@@ -1015,28 +1015,36 @@ int cli_spectra_find_peaks(pw_context *ctx, cli_spectra *s, size_t first, const 
 int cli_peaks_write(pw_context *ctx, const char *path, const cli_spectra *s, size_t first,
                     size_t last)
 {
+    pw_peak_table *tab = NULL;
     pw_output *out = NULL;
-    if (cli_output_open(ctx, path, &out) != PW_OK) {
+    if (pw_peak_table_create(ctx, &tab) != PW_OK) {
         return cli_report(ctx);
     }
-    FILE *f = pw_output_file(out);
-    fprintf(f, "run,channel,frequency_hz,psd,prominence_db,damping_ratio,level_db,bandwidth_hz,"
-               "f_low_hz,f_high_hz,half_power_sides\n");
     for (size_t i = first; i < last; i++) {
         const cli_spectrum *sp = &s->sp[i];
         for (size_t k = 0; k < sp->n_peaks; k++) {
             const pw_peak *p = &sp->peaks[k];
-            fprintf(f, "%s,%s,%.10g,%.10g,%.10g", sp->run, sp->channel, p->frequency_hz, p->psd,
-                    p->prominence_db);
-            cli_csv_num(f, p->damping_ratio);
-            fprintf(f, ",%.10g", p->level_db);
-            cli_csv_num(f, p->bandwidth_hz);
-            cli_csv_num(f, p->f_low_hz);
-            cli_csv_num(f, p->f_high_hz);
-            fprintf(f, ",%d\n", p->half_power_sides);
+            pw_peak_row row = {sp->run,      sp->channel,        p->frequency_hz,
+                               p->psd,       p->prominence_db,   p->damping_ratio,
+                               p->level_db,  p->bandwidth_hz,    p->f_low_hz,
+                               p->f_high_hz, p->half_power_sides};
+            if (pw_peak_table_add(tab, &row) != PW_OK) {
+                pw_peak_table_destroy(tab);
+                return cli_report(ctx);
+            }
         }
     }
-    return pw_output_commit(ctx, out) == PW_OK ? 0 : cli_report(ctx);
+    int rc = 0;
+    if (cli_output_open(ctx, path, &out) != PW_OK) {
+        rc = cli_report(ctx);
+    } else if (pw_peak_table_save(ctx, tab, pw_output_file(out)) != PW_OK) {
+        rc = cli_report(ctx);
+        pw_output_abort(out);
+    } else if (pw_output_commit(ctx, out) != PW_OK) {
+        rc = cli_report(ctx);
+    }
+    pw_peak_table_destroy(tab);
+    return rc;
 }
 
 /* Growth: per channel, match peaks across runs (ordered) and write one row per peak. */

@@ -11,6 +11,7 @@ int suite_misc(void);
 int suite_par(void);
 int suite_output(void);
 int suite_profile(void);
+int suite_peaks(void);
 
 int main(void)
 {
@@ -22,6 +23,7 @@ int main(void)
     failed += suite_par();
     failed += suite_output();
     failed += suite_profile();
+    failed += suite_peaks();
     fprintf(stderr, "test_io: %d suite(s) failed\n", failed);
     return failed ? 1 : 0;
 }

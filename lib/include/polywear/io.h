@@ -254,6 +254,58 @@ size_t pw_wheel_profile_column(const pw_wheel_profile *profile, size_t i, int an
 pw_status pw_wheel_profile_locate_error(pw_context *ctx, const pw_wheel_profile *profile,
                                         size_t first_line);
 
+/* ---- Peak tables (the CSV of `polywear peaks` / `analyze`) --------------------------------
+ *
+ * One row per PSD peak: run,channel,frequency_hz,psd,prominence_db,damping_ratio,level_db,
+ * bandwidth_hz,f_low_hz,f_high_hz,half_power_sides (docs/formats.md, docs/peaks.md). The
+ * loader needs channel and frequency_hz; every other column is optional and may come in any
+ * order; a value not known is written "nan" (read back as NaN, as is an empty cell). */
+
+typedef struct {
+    const char *run;      /* run name, "" when the table has no run column */
+    const char *channel;  /* channel name */
+    double frequency_hz;  /* [Hz] > 0 */
+    double psd;           /* [unit^2/Hz] PSD at the peak, NaN if not given */
+    double prominence_db; /* [dB] >= 0, NaN if not given */
+    double damping_ratio; /* [-] half-power estimate, NaN if not given */
+    double level_db;      /* [dB] 10 log10(psd), NaN if not given */
+    double bandwidth_hz;  /* [Hz] half-power bandwidth, NaN if not given */
+    double f_low_hz;      /* [Hz] lower half-power frequency, NaN if not given */
+    double f_high_hz;     /* [Hz] upper half-power frequency, NaN if not given */
+    int half_power_sides; /* 0, 1 or 2 half-power points found; -1 if not given */
+} pw_peak_row;
+
+typedef struct pw_peak_table pw_peak_table;
+
+/* An empty table to fill with pw_peak_table_add (all columns present). */
+pw_status pw_peak_table_create(pw_context *ctx, pw_peak_table **out);
+/* Append a copy of *row (strings copied). PW_EINVAL for a NULL channel or run. */
+pw_status pw_peak_table_add(pw_peak_table *table, const pw_peak_row *row);
+
+/* Load a peak CSV. Errors, located FILE:LINE:COL with the column as field: PW_ENOENT/PW_EIO,
+ * PW_EDATA for a header without channel or frequency_hz (at 1:1), a row whose field count is
+ * not the header's, a frequency that is not a number > 0 ("bad frequency"), another numeric
+ * cell that is not a number, a half_power_sides that is not 0, 1 or 2. Blank lines are
+ * skipped. */
+pw_status pw_peak_table_load(pw_context *ctx, const char *path, pw_peak_table **out);
+
+/* Write the table with the full header above, numbers with 10 significant digits (%.10g),
+ * "nan" for a value not known. PW_EIO on a write error. */
+pw_status pw_peak_table_save(pw_context *ctx, const pw_peak_table *table, FILE *f);
+
+/* NULL is a no-op. */
+void pw_peak_table_destroy(pw_peak_table *table);
+
+size_t pw_peak_table_size(const pw_peak_table *table);
+const pw_peak_row *pw_peak_table_row(const pw_peak_table *table, size_t i);
+/* 1 when the loaded file had the column (always 1 for a created table). */
+int pw_peak_table_has_column(const pw_peak_table *table, const char *name);
+/* File line of row i and character column of its cell in column `name`; 0 when not known. */
+size_t pw_peak_table_line(const pw_peak_table *table, size_t i);
+size_t pw_peak_table_cell_column(const pw_peak_table *table, size_t i, const char *name);
+/* The file a table was loaded from, "" for a created one. */
+const char *pw_peak_table_path(const pw_peak_table *table);
+
 /* ---- Output files: written to a temporary, renamed into place on commit ------------- */
 
 typedef struct pw_output pw_output;
