@@ -1570,69 +1570,75 @@ pw_status pw_synth_write_csv_header(pw_context *ctx, const pw_synth *sy, FILE *f
     return done_writing(ctx, f);
 }
 
+/* The campaign YAML is written by its format's owner (pw_campaign_save, lib/io); here the
+ * synth's channels and runs become that description. */
 pw_status pw_synth_write_campaign(pw_context *ctx, const pw_synth *sy, FILE *f)
 {
-    fprintf(f, "# Synthetic campaign made by `polywear synth` from ");
-    yq(f, sy->spec_path);
-    fprintf(f, "\n# (vehicle model simulation, docs/synth.md); regenerate rather than edit.\n");
-    if (sy->name) {
-        fprintf(f, "campaign: ");
-        yq(f, sy->name);
-        fputc('\n', f);
+    pw_channel_info *ch = pw_calloc(ctx, sy->n_ch, sizeof *ch);
+    pw_run_info *runs = pw_calloc(ctx, sy->n_runs, sizeof *runs);
+    char *notes = NULL, *comment = NULL;
+    size_t notes_size = 8192;
+    pw_status st = PW_ENOMEM;
+    if (!ch || !runs || !(notes = pw_calloc(ctx, sy->n_runs, notes_size))) {
+        goto done;
     }
-    if (sy->description) {
-        fprintf(f, "description: ");
-        yq(f, sy->description);
-        fputc('\n', f);
+    /* "from <spec>", the spec path as a YAML double-quoted scalar. */
+    size_t cs = 2 * strlen(sy->spec_path) + 160;
+    if (!(comment = pw_calloc(ctx, 1, cs))) {
+        goto done;
     }
-    fprintf(f, "vehicle:\n  name: ");
-    yq(f, sy->vehicle_name ? sy->vehicle_name : pw_model_name(sy->model));
-    fprintf(f, "\n  wheel_diameter_m: %.10g\n", sy->wheel_diameter);
-    fprintf(f, "time:\n  column: time_s\nspeed:\n  column: speed_kmh\n  unit: km/h\nchannels:\n");
-    for (size_t c = 0; c < sy->n_ch; c++) {
-        const synth_channel *ch = &sy->ch[c];
-        fprintf(f, "  - name: ");
-        yq(f, ch->name);
-        fprintf(f, "\n    column: ");
-        yq(f, ch->column);
-        fprintf(f, "\n    unit: %s\n    location: %s\n    direction: %s\n", ch->unit,
-                pw_location_name((pw_location)ch->location),
-                pw_direction_name((pw_direction)ch->direction));
-        if (ch->position) {
-            fprintf(f, "    position: ");
-            yq(f, ch->position);
-            fputc('\n', f);
+    size_t off =
+        (size_t)snprintf(comment, cs, "Synthetic campaign made by `polywear synth` from \"");
+    for (const char *q = sy->spec_path; *q; q++) {
+        if (*q == '"' || *q == '\\') {
+            comment[off++] = '\\';
         }
+        comment[off++] = *q;
     }
-    fprintf(f, "runs:\n");
+    snprintf(comment + off, cs - off,
+             "\"\n(vehicle model simulation, docs/synth.md); regenerate rather than edit.");
+    for (size_t c = 0; c < sy->n_ch; c++) {
+        const synth_channel *sc = &sy->ch[c];
+        ch[c].name = sc->name;
+        ch[c].column = sc->column;
+        ch[c].unit = sc->unit;
+        ch[c].location = (pw_location)sc->location;
+        ch[c].direction = (pw_direction)sc->direction;
+        ch[c].position = sc->position;
+    }
     for (size_t i = 0; i < sy->n_runs; i++) {
         const synth_run *r = &sy->runs[i];
-        fprintf(f, "  - name: ");
-        yq(f, r->name);
-        fprintf(f, "\n    file: ");
-        yq(f, r->file);
-        fputc('\n', f);
-        if (r->date) {
-            fprintf(f, "    date: ");
-            yq(f, r->date);
-            fputc('\n', f);
-        }
-        if (!isnan(r->months)) {
-            fprintf(f, "    months_since_reprofiling: %.10g\n", r->months);
-        }
-        if (r->zone) {
-            fprintf(f, "    zone: ");
-            yq(f, r->zone);
-            fputc('\n', f);
-        }
-        fprintf(f, "    notes: ");
-        char notes[8192];
-        snprintf(notes, sizeof notes, "%s%ssynthetic; wheels: %s", r->notes ? r->notes : "",
+        char *nt = notes + i * notes_size;
+        snprintf(nt, notes_size, "%s%ssynthetic; wheels: %s", r->notes ? r->notes : "",
                  r->notes ? "; " : "", r->wheels_text);
-        yq(f, notes);
-        fputc('\n', f);
+        runs[i].name = r->name;
+        runs[i].csv_path = r->file;
+        runs[i].date = r->date;
+        runs[i].months_since_reprofiling = r->months;
+        runs[i].zone = r->zone;
+        runs[i].notes = nt;
     }
-    return done_writing(ctx, f);
+    pw_campaign_spec spec;
+    pw_campaign_spec_init(&spec);
+    spec.comment = comment;
+    spec.name = sy->name;
+    spec.description = sy->description;
+    spec.vehicle_name = sy->vehicle_name ? sy->vehicle_name : pw_model_name(sy->model);
+    spec.wheel_diameter_m = sy->wheel_diameter;
+    spec.time_column = "time_s";
+    spec.speed_column = "speed_kmh";
+    spec.speed_unit = "km/h";
+    spec.channels = ch;
+    spec.n_channels = sy->n_ch;
+    spec.runs = runs;
+    spec.n_runs = sy->n_runs;
+    st = pw_campaign_save(ctx, &spec, f);
+done:
+    pw_free(ctx, ch);
+    pw_free(ctx, runs);
+    pw_free(ctx, notes);
+    pw_free(ctx, comment);
+    return st;
 }
 
 pw_status pw_synth_write_settings(pw_context *ctx, const pw_synth *sy, FILE *f)

@@ -344,16 +344,17 @@ static pw_status load_runs(yload *y, yaml_node_t *seq, const char *default_speed
             return st;
         }
         pw_run_entry *r = &c->runs[i];
-        const char *file = NULL, *speed_file = NULL, *notes = NULL;
+        const char *file = NULL, *speed_file = NULL;
         yaml_node_t *name_node = NULL, *file_node = NULL, *sf_node = NULL;
         r->info.date = "";
         r->info.zone = "";
+        r->info.notes = "";
         r->info.months_since_reprofiling = NAN;
         if ((st = yget_string(y, m, "name", what, 1, &r->info.name, &name_node)) != PW_OK ||
             (st = yget_string(y, m, "file", what, 1, &file, &file_node)) != PW_OK ||
             (st = yget_string(y, m, "date", what, 0, &r->info.date, NULL)) != PW_OK ||
             (st = yget_string(y, m, "zone", what, 0, &r->info.zone, NULL)) != PW_OK ||
-            (st = yget_string(y, m, "notes", what, 0, &notes, NULL)) != PW_OK ||
+            (st = yget_string(y, m, "notes", what, 0, &r->info.notes, NULL)) != PW_OK ||
             (st = yget_string(y, m, "speed_file", what, 0, &speed_file, &sf_node)) != PW_OK ||
             (st = yget_number(y, m, "months_since_reprofiling", what, 0, 0, 1200, "months",
                               &r->info.months_since_reprofiling, NULL)) != PW_OK) {
@@ -762,6 +763,7 @@ pw_status pw_campaign_from_csv(pw_context *ctx, const pw_plain_csv_config *cfg, 
     c->runs[0].info.csv_path = c->path;
     c->runs[0].info.date = "";
     c->runs[0].info.zone = "";
+    c->runs[0].info.notes = "";
     c->runs[0].info.months_since_reprofiling = NAN;
     if (!c->runs[0].info.name) {
         st = PW_ENOMEM;

@@ -12,6 +12,7 @@ int suite_par(void);
 int suite_output(void);
 int suite_profile(void);
 int suite_peaks(void);
+int suite_campaign_write(void);
 
 int main(void)
 {
@@ -24,6 +25,7 @@ int main(void)
     failed += suite_output();
     failed += suite_profile();
     failed += suite_peaks();
+    failed += suite_campaign_write();
     fprintf(stderr, "test_io: %d suite(s) failed\n", failed);
     return failed ? 1 : 0;
 }

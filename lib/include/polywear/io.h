@@ -59,6 +59,7 @@ typedef struct {
     const char *date;                /* ISO date as written ("2026-03-14"), "" if not given */
     double months_since_reprofiling; /* [months] >= 0, NaN if not given */
     const char *zone;                /* test zone / line section, "" if not given */
+    const char *notes;               /* free text, "" if not given */
 } pw_run_info;
 
 typedef struct pw_campaign pw_campaign;
@@ -101,6 +102,40 @@ pw_status pw_campaign_find_channel(pw_context *ctx, const pw_campaign *campaign,
 int pw_campaign_has_speed(const pw_campaign *campaign);
 /* Nominal wheel diameter from the campaign's vehicle block [m], NaN if not given. */
 double pw_campaign_wheel_diameter(const pw_campaign *campaign);
+
+/* ---- Campaign description: writing ------------------------------------------------------
+ *
+ * The counterpart of pw_campaign_load: everything a campaign YAML says, written in the schema
+ * of docs/campaign.md, so that pw_campaign_load reads back the same names, units, locations,
+ * directions, runs and numbers (to the 10 significant digits written). Free text (names,
+ * columns, files, dates, zones, notes, positions) is written double-quoted; the time and
+ * speed columns, units and the location/direction words plain when they are plain words. */
+typedef struct {
+    const char *comment;             /* leading comment block (lines without the '#'), NULL: none */
+    const char *name;                /* campaign name, NULL or "": omitted */
+    const char *description;         /* NULL or "": omitted */
+    const char *vehicle_name;        /* vehicle.name, NULL or "": omitted */
+    double wheel_diameter_m;         /* [m] vehicle.wheel_diameter_m, 0.1..3, NaN: omitted */
+    const char *time_column;         /* time column [s] of the run CSVs; NULL: fs_hz */
+    double fs_hz;                    /* [Hz] > 0, uniform rate when time_column is NULL */
+    const char *speed_column;        /* speed column, NULL: no speed block */
+    const char *speed_unit;          /* unit of the speed column: "km/h" or "m/s" */
+    const pw_channel_info *channels; /* n_channels >= 1 (to_si is not written: the unit says
+                                        it); position "" or NULL: omitted */
+    size_t n_channels;
+    const pw_run_info *runs; /* n_runs >= 1; csv_path is written as given (relative to the
+                                YAML's folder); date, zone, notes "" or NULL and months NaN:
+                                omitted */
+    size_t n_runs;
+} pw_campaign_spec;
+
+/* Zeroes, NaN diameter and fs_hz. */
+void pw_campaign_spec_init(pw_campaign_spec *spec);
+
+/* Write the campaign YAML to f. PW_EINVAL (nothing written) without channels or runs, without
+ * a time base, with an unknown acceleration or speed unit or a diameter out of range; PW_EIO
+ * on a write error. */
+pw_status pw_campaign_save(pw_context *ctx, const pw_campaign_spec *spec, FILE *f);
 
 /* ---- Streaming run reader -------------------------------------------------------------- */
 
