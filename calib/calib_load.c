@@ -12,6 +12,9 @@
 
 #include "polywear/io.h"
 
+/* The io module's private YAML tree (the calibration YAML is read through it). */
+#include "../lib/io/include-private/pw_yaml_tree.h"
+
 #include <fnmatch.h>
 #include <math.h>
 #include <stdint.h>

@@ -123,31 +123,9 @@ static void warn_located(pw_context *ctx, const char *what)
     pw_context_clear(ctx);
 }
 
-static int yaml_size(pw_context *ctx, const pw_yaml_doc *doc, const pw_yaml_node *node,
-                     const char *key, size_t *out)
-{
-    const pw_yaml_node *v = pw_yaml_get(node, key);
-    double d = 0;
-    if (!v || pw_yaml_double(ctx, doc, v, key, &d) != PW_OK || d < 0 || d != floor(d)) {
-        if (v && pw_context_status(ctx) == PW_OK) {
-            pw_yaml_fail(ctx, PW_EDATA, doc, v, key, "'%s' must be a whole number >= 0", key);
-        } else if (!v) {
-            pw_yaml_fail(ctx, PW_EDATA, doc, node, key, "missing key '%s'", key);
-        }
-        return -1;
-    }
-    *out = (size_t)d;
-    return 0;
-}
-
-static const char *yaml_text(const pw_yaml_node *node, const char *key)
-{
-    const pw_yaml_node *v = pw_yaml_get(node, key);
-    return v ? pw_yaml_scalar(v) : NULL;
-}
-
-/* Read the sidecar next to the PSD table when there is one. 0: parsed (or absent); -1: it
- * exists but does not parse or does not describe this table (warning printed, ignored). */
+/* Read the sidecar next to the PSD table when there is one (pw_psd_settings_load). 0: parsed
+ * (or absent); -1: it exists but does not parse or does not describe this table (warning
+ * printed, ignored). */
 static int read_psd_sidecar(pw_context *ctx, const char *table_path, double df_table,
                             psd_sidecar *sc)
 {
@@ -158,100 +136,36 @@ static int read_psd_sidecar(pw_context *ctx, const char *table_path, double df_t
         return 0;
     }
     fclose(probe);
-    const char *ignored = "the sidecar is ignored: no run names, Welch segment count unknown";
-    pw_yaml_doc *doc = NULL;
-    if (pw_yaml_load(ctx, sc->path, &doc) != PW_OK) {
-        warn_located(ctx, ignored);
+    pw_psd_settings *ps = NULL;
+    if (pw_psd_settings_load(ctx, sc->path, df_table, &ps) != PW_OK) {
+        warn_located(ctx, "the sidecar is ignored: no run names, Welch segment count unknown");
         return -1;
     }
-    const pw_yaml_node *root = pw_yaml_root(doc);
-    int rc = -1;
-    const char *cmd = yaml_text(root, "command");
-    const char *naming = yaml_text(root, "column_naming");
-    const char *window = yaml_text(root, "window");
-    const char *average = yaml_text(root, "average");
-    const pw_yaml_node *fsn = pw_yaml_get(root, "fs_hz");
-    const pw_yaml_node *runs = pw_yaml_get(root, "runs");
-    const pw_yaml_node *chans = pw_yaml_get(root, "channels");
-    if (pw_yaml_type(root) != PW_YAML_MAPPING || !cmd || strcmp(cmd, "psd") != 0) {
-        pw_yaml_fail(ctx, PW_EDATA, doc, root, "command",
-                     "not the settings of a `polywear psd` table (command: psd expected)");
-        goto done;
-    }
-    if (!naming || !window || !average || !fsn || !runs || pw_yaml_type(runs) != PW_YAML_SEQUENCE) {
-        pw_yaml_fail(ctx, PW_EDATA, doc, root, NULL,
-                     "incomplete: column_naming, window, average, fs_hz and runs are needed");
-        goto done;
-    }
-    if (pw_yaml_double(ctx, doc, fsn, "fs_hz", &sc->fs_hz) != PW_OK ||
-        yaml_size(ctx, doc, root, "nperseg", &sc->cfg.nperseg) != 0 ||
-        yaml_size(ctx, doc, root, "noverlap", &sc->cfg.noverlap) != 0 ||
-        yaml_size(ctx, doc, root, "nfft", &sc->cfg.nfft) != 0) {
-        goto done;
-    }
+    const pw_psd_settings_info *in = pw_psd_settings_get(ps);
     static const pw_window windows[] = {PW_WINDOW_HANN, PW_WINDOW_HAMMING, PW_WINDOW_BOXCAR};
-    int wok = 0;
     for (size_t i = 0; i < sizeof windows / sizeof windows[0]; i++) {
-        if (strcmp(window, pw_window_name(windows[i])) == 0) {
+        if (strcmp(in->window, pw_window_name(windows[i])) == 0) {
             sc->cfg.window = windows[i];
-            wok = 1;
         }
     }
-    int aok = strcmp(average, "mean") == 0 || strcmp(average, "median") == 0;
-    sc->cfg.average = strcmp(average, "median") == 0 ? PW_AVERAGE_MEDIAN : PW_AVERAGE_MEAN;
-    if (!wok || !aok || sc->cfg.nperseg < 2 || sc->cfg.noverlap >= sc->cfg.nperseg ||
-        sc->cfg.nfft < sc->cfg.nperseg || !(sc->fs_hz > 0)) {
-        pw_yaml_fail(ctx, PW_EDATA, doc, root, NULL,
-                     "Welch settings not understood (window '%s', average '%s', nperseg %zu, "
-                     "noverlap %zu, nfft %zu)",
-                     window, average, sc->cfg.nperseg, sc->cfg.noverlap, sc->cfg.nfft);
-        goto done;
+    sc->cfg.average = strcmp(in->average, "median") == 0 ? PW_AVERAGE_MEDIAN : PW_AVERAGE_MEAN;
+    sc->cfg.nperseg = in->nperseg;
+    sc->cfg.noverlap = in->noverlap;
+    sc->cfg.nfft = in->nfft;
+    sc->fs_hz = in->fs_hz;
+    sc->plain_columns = in->plain_columns;
+    for (size_t i = 0; i < in->n_runs && sc->n_runs < SIDE_MAX_RUNS; i++) {
+        sc->segments[sc->n_runs] = in->segments[i];
+        snprintf(sc->run[sc->n_runs++], sizeof sc->run[0], "%s", in->runs[i]);
     }
-    /* A sidecar left from another table (stale): its resolution must be the table's. */
-    double df = sc->fs_hz / (double)sc->cfg.nfft;
-    if (!(fabs(df - df_table) <= 1e-6 * df)) {
-        pw_yaml_fail(ctx, PW_EDATA, doc, fsn, "fs_hz",
-                     "describes a resolution fs/nfft = %.10g Hz, the table has %.10g Hz (stale "
-                     "sidecar?)",
-                     df, df_table);
-        goto done;
-    }
-    sc->plain_columns = strcmp(naming, "<channel>") == 0;
-    sc->n_runs = 0;
-    for (size_t i = 0; i < pw_yaml_size(runs) && sc->n_runs < SIDE_MAX_RUNS; i++) {
-        const pw_yaml_node *r = pw_yaml_item(runs, i);
-        const char *name = yaml_text(r, "name");
-        if (!name) {
-            pw_yaml_fail(ctx, PW_EDATA, doc, r, "name", "run without a name");
-            goto done;
-        }
-        if (yaml_size(ctx, doc, r, "segments", &sc->segments[sc->n_runs]) != 0) {
-            goto done;
-        }
-        snprintf(sc->run[sc->n_runs++], sizeof sc->run[0], "%s", name);
-    }
-    if (sc->plain_columns && sc->n_runs != 1) {
-        pw_yaml_fail(ctx, PW_EDATA, doc, runs, "runs",
-                     "column_naming \"<channel>\" with %zu runs (one expected)", sc->n_runs);
-        goto done;
-    }
-    for (size_t i = 0; chans && i < pw_yaml_size(chans) && sc->n_ch < CLI_MAX_CHANNELS; i++) {
-        const pw_yaml_node *c = pw_yaml_item(chans, i);
-        const char *name = yaml_text(c, "name"), *unit = yaml_text(c, "unit");
-        if (name && unit) {
-            snprintf(sc->ch_name[sc->n_ch], sizeof sc->ch_name[0], "%s", name);
-            snprintf(sc->ch_unit[sc->n_ch], sizeof sc->ch_unit[0], "%s", unit);
-            sc->n_ch++;
-        }
+    for (size_t i = 0; i < in->n_channels && sc->n_ch < CLI_MAX_CHANNELS; i++) {
+        snprintf(sc->ch_name[sc->n_ch], sizeof sc->ch_name[0], "%s", in->channels[i]);
+        snprintf(sc->ch_unit[sc->n_ch], sizeof sc->ch_unit[0], "%s", in->units[i]);
+        sc->n_ch++;
     }
     sc->found = 1;
-    rc = 0;
-done:
-    if (rc != 0) {
-        warn_located(ctx, ignored);
-    }
-    pw_yaml_destroy(doc);
-    return rc;
+    pw_psd_settings_destroy(ps);
+    return 0;
 }
 
 static const char *sidecar_unit(const psd_sidecar *sc, const char *channel)

@@ -24,6 +24,9 @@
 #include "polywear/io.h"
 #include "polywear/signal.h"
 
+/* The io module's private YAML tree (the spec is read through it). */
+#include "../io/include-private/pw_yaml_tree.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>

@@ -1,6 +1,7 @@
 /*
- * campaign.c — the campaign description: YAML loader (libyaml document API, marks kept for
- * line:column of every key and value) and the one-run campaign of a plain CSV.
+ * campaign.c — the campaign description: YAML loader (on the io module's YAML document tree,
+ * which keeps the line:column of every key and value) and the one-run campaign of a plain
+ * CSV.
  *
  * Schema: docs/campaign.md. Every schema error names the YAML file, 1-based line and column
  * and the key; unknown keys get a did-you-mean, unknown enumerations list the accepted values.
@@ -8,11 +9,12 @@
 #define _POSIX_C_SOURCE 200809L
 #include "io_impl.h"
 
+#include "include-private/pw_yaml_tree.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <yaml.h>
 
 static const char *const location_names[] = {"carbody", "bogie_frame", "axle_box", "motor",
                                              "other"};
@@ -40,20 +42,15 @@ const char *pw_direction_name(pw_direction direction)
 typedef struct {
     pw_context *ctx;
     const char *path;
-    yaml_document_t *doc;
+    const pw_yaml_doc *doc;
     pw_campaign *c;
     char dir[1024]; /* folder of the YAML, "" for the current folder */
 } yload;
 
-static yaml_node_t *ynode(yload *y, int id)
-{
-    return yaml_document_get_node(y->doc, id);
-}
-
-static pw_status yfail(yload *y, const yaml_node_t *at, pw_status code, const char *field,
+static pw_status yfail(yload *y, const pw_yaml_node *at, pw_status code, const char *field,
                        const char *fmt, ...) PW_PRINTF_LIKE(5, 6);
 
-static pw_status yfail(yload *y, const yaml_node_t *at, pw_status code, const char *field,
+static pw_status yfail(yload *y, const pw_yaml_node *at, pw_status code, const char *field,
                        const char *fmt, ...)
 {
     char msg[900];
@@ -61,81 +58,86 @@ static pw_status yfail(yload *y, const yaml_node_t *at, pw_status code, const ch
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    size_t line = at ? at->start_mark.line + 1 : 0;
-    size_t col = at ? at->start_mark.column + 1 : 0;
+    size_t line = at ? pw_yaml_line(at) : 0;
+    size_t col = at ? pw_yaml_column(at) : 0;
     return PW_FAIL_AT(y->ctx, code, y->path, line, col, field, "%s", msg);
 }
 
-static const char *yscalar_text(const yaml_node_t *n)
+static const char *type_word(const pw_yaml_node *n)
 {
-    return (const char *)n->data.scalar.value;
+    return pw_yaml_type(n) == PW_YAML_SEQUENCE ? "list" : "mapping";
 }
 
-/* Check that `map` is a mapping whose keys are all in `allowed` (no duplicates). */
-static pw_status ycheck_keys(yload *y, yaml_node_t *map, const char *what,
+/* Unknown key: did-you-mean, else the accepted keys. */
+static pw_status unknown_key(yload *y, const pw_yaml_node *k, const char *what,
                              const char *const *allowed, size_t n_allowed)
 {
-    if (map->type != YAML_MAPPING_NODE) {
+    const char *key = pw_yaml_scalar(k);
+    const char *s = pw_suggest(key, allowed, n_allowed);
+    char list[400];
+    size_t off = 0;
+    list[0] = '\0';
+    for (size_t i = 0; i < n_allowed && off < sizeof list; i++) {
+        int w = snprintf(list + off, sizeof list - off, "%s%s", i ? ", " : "", allowed[i]);
+        off += w > 0 ? (size_t)w : 0;
+    }
+    if (s) {
+        return yfail(y, k, PW_ECONFIG, key, "unknown key '%s' in %s (did you mean '%s'?)", key,
+                     what, s);
+    }
+    return yfail(y, k, PW_ECONFIG, key, "unknown key '%s' in %s; accepted keys: %s", key, what,
+                 list);
+}
+
+static int allowed_key(const char *key, const char *const *allowed, size_t n_allowed)
+{
+    for (size_t i = 0; i < n_allowed; i++) {
+        if (strcmp(key, allowed[i]) == 0) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Check that `map` is a mapping whose keys are all in `allowed` (no duplicates). Keys merged
+ * in with `<<` count as the mapping's own. */
+static pw_status ycheck_keys(yload *y, const pw_yaml_node *map, const char *what,
+                             const char *const *allowed, size_t n_allowed)
+{
+    if (pw_yaml_type(map) != PW_YAML_MAPPING) {
         return yfail(y, map, PW_ECONFIG, what, "%s must be a mapping of keys to values", what);
     }
-    for (yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top;
-         p++) {
-        yaml_node_t *k = ynode(y, p->key);
-        if (!k || k->type != YAML_SCALAR_NODE) {
-            return yfail(y, k, PW_ECONFIG, what, "keys in %s must be plain names", what);
+    size_t n = pw_yaml_size(map);
+    for (size_t i = 0; i < n; i++) {
+        const pw_yaml_node *k = pw_yaml_key(map, i);
+        const char *key = pw_yaml_scalar(k);
+        if (!allowed_key(key, allowed, n_allowed)) {
+            return unknown_key(y, k, what, allowed, n_allowed);
         }
-        const char *key = yscalar_text(k);
-        int ok = 0;
-        for (size_t i = 0; i < n_allowed; i++) {
-            ok |= strcmp(key, allowed[i]) == 0;
-        }
-        if (!ok) {
-            const char *s = pw_suggest(key, allowed, n_allowed);
-            char list[400];
-            size_t off = 0;
-            list[0] = '\0';
-            for (size_t i = 0; i < n_allowed && off < sizeof list; i++) {
-                int w = snprintf(list + off, sizeof list - off, "%s%s", i ? ", " : "", allowed[i]);
-                off += w > 0 ? (size_t)w : 0;
-            }
-            if (s) {
-                return yfail(y, k, PW_ECONFIG, key, "unknown key '%s' in %s (did you mean '%s'?)",
-                             key, what, s);
-            }
-            return yfail(y, k, PW_ECONFIG, key, "unknown key '%s' in %s; accepted keys: %s", key,
-                         what, list);
-        }
-        for (yaml_node_pair_t *q = map->data.mapping.pairs.start; q < p; q++) {
-            yaml_node_t *k2 = ynode(y, q->key);
-            if (k2 && k2->type == YAML_SCALAR_NODE && strcmp(yscalar_text(k2), key) == 0) {
+        for (size_t j = 0; j < i; j++) {
+            const pw_yaml_node *k2 = pw_yaml_key(map, j);
+            if (strcmp(pw_yaml_scalar(k2), key) == 0) {
                 return yfail(y, k, PW_ECONFIG, key, "duplicate key '%s' in %s (first at line %zu)",
-                             key, what, (size_t)k2->start_mark.line + 1);
+                             key, what, pw_yaml_line(k2));
             }
+        }
+    }
+    enum { MAXK = 64 };
+    const pw_yaml_node *keys[MAXK];
+    size_t nk = pw_yaml_keys(map, keys, MAXK);
+    for (size_t i = 0; i < nk && i < MAXK; i++) {
+        if (!allowed_key(pw_yaml_scalar(keys[i]), allowed, n_allowed)) {
+            return unknown_key(y, keys[i], what, allowed, n_allowed);
         }
     }
     return PW_OK;
 }
 
-static yaml_node_t *yget(yload *y, yaml_node_t *map, const char *key, yaml_node_t **key_node)
-{
-    for (yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top;
-         p++) {
-        yaml_node_t *k = ynode(y, p->key);
-        if (k && k->type == YAML_SCALAR_NODE && strcmp(yscalar_text(k), key) == 0) {
-            if (key_node) {
-                *key_node = k;
-            }
-            return ynode(y, p->value);
-        }
-    }
-    return NULL;
-}
-
 /* Optional string value: *out stays as is when the key is absent. */
-static pw_status yget_string(yload *y, yaml_node_t *map, const char *key, const char *what,
-                             int required, const char **out, yaml_node_t **value_node)
+static pw_status yget_string(yload *y, const pw_yaml_node *map, const char *key, const char *what,
+                             int required, const char **out, const pw_yaml_node **value_node)
 {
-    yaml_node_t *v = yget(y, map, key, NULL);
+    const pw_yaml_node *v = pw_yaml_get(map, key);
     if (value_node) {
         *value_node = v;
     }
@@ -145,11 +147,11 @@ static pw_status yget_string(yload *y, yaml_node_t *map, const char *key, const 
         }
         return PW_OK;
     }
-    if (v->type != YAML_SCALAR_NODE) {
+    if (pw_yaml_type(v) != PW_YAML_SCALAR) {
         return yfail(y, v, PW_ECONFIG, key, "'%s' in %s must be a single value, not a %s", key,
-                     what, v->type == YAML_SEQUENCE_NODE ? "list" : "mapping");
+                     what, type_word(v));
     }
-    const char *text = yscalar_text(v);
+    const char *text = pw_yaml_scalar(v);
     if (required && text[0] == '\0') {
         return yfail(y, v, PW_ECONFIG, key, "'%s' in %s must not be empty", key, what);
     }
@@ -162,21 +164,21 @@ static pw_status yget_string(yload *y, yaml_node_t *map, const char *key, const 
 }
 
 /* Optional number in [lo, hi] (exclusive lower bound when lo_open). NaN stays when absent. */
-static pw_status yget_number(yload *y, yaml_node_t *map, const char *key, const char *what,
+static pw_status yget_number(yload *y, const pw_yaml_node *map, const char *key, const char *what,
                              double lo, int lo_open, double hi, const char *unit, double *out,
                              int *present)
 {
-    yaml_node_t *v = yget(y, map, key, NULL);
+    const pw_yaml_node *v = pw_yaml_get(map, key);
     if (present) {
         *present = v != NULL;
     }
     if (!v) {
         return PW_OK;
     }
-    if (v->type != YAML_SCALAR_NODE) {
+    if (pw_yaml_type(v) != PW_YAML_SCALAR) {
         return yfail(y, v, PW_ECONFIG, key, "'%s' in %s must be a number", key, what);
     }
-    const char *text = yscalar_text(v);
+    const char *text = pw_yaml_scalar(v);
     char *end = NULL;
     errno = 0;
     double x = strtod(text, &end);
@@ -192,11 +194,11 @@ static pw_status yget_number(yload *y, yaml_node_t *map, const char *key, const 
     return PW_OK;
 }
 
-static pw_status yenum(yload *y, yaml_node_t *map, const char *key, const char *what,
+static pw_status yenum(yload *y, const pw_yaml_node *map, const char *key, const char *what,
                        const char *const *names, size_t n, int deflt, int *out)
 {
     const char *text = NULL;
-    yaml_node_t *v = NULL;
+    const pw_yaml_node *v = NULL;
     pw_status st = yget_string(y, map, key, what, 0, &text, &v);
     if (st != PW_OK) {
         return st;
@@ -245,8 +247,8 @@ static const char *resolve_path(yload *y, const char *file)
 }
 
 /* A data file named in the YAML must exist: say so at the YAML location of its name. */
-static pw_status ycheck_file(yload *y, yaml_node_t *at, const char *key, const char *resolved,
-                             const char *written)
+static pw_status ycheck_file(yload *y, const pw_yaml_node *at, const char *key,
+                             const char *resolved, const char *written)
 {
     FILE *f = fopen(resolved, "rb");
     if (!f) {
@@ -259,15 +261,15 @@ static pw_status ycheck_file(yload *y, yaml_node_t *at, const char *key, const c
 
 /* ---- Sections ------------------------------------------------------------------------------- */
 
-static pw_status load_channels(yload *y, yaml_node_t *seq)
+static pw_status load_channels(yload *y, const pw_yaml_node *seq)
 {
     static const char *const keys[] = {"name",     "column",    "unit",
                                        "location", "direction", "position"};
     pw_campaign *c = y->c;
-    if (seq->type != YAML_SEQUENCE_NODE) {
+    if (pw_yaml_type(seq) != PW_YAML_SEQUENCE) {
         return yfail(y, seq, PW_ECONFIG, "channels", "'channels' must be a list of channels");
     }
-    size_t n = (size_t)(seq->data.sequence.items.top - seq->data.sequence.items.start);
+    size_t n = pw_yaml_size(seq);
     if (n == 0) {
         return yfail(y, seq, PW_ECONFIG, "channels", "'channels' is empty: give at least one");
     }
@@ -276,7 +278,7 @@ static pw_status load_channels(yload *y, yaml_node_t *seq)
         return PW_ENOMEM;
     }
     for (size_t i = 0; i < n; i++) {
-        yaml_node_t *m = ynode(y, seq->data.sequence.items.start[i]);
+        const pw_yaml_node *m = pw_yaml_item(seq, i);
         char what[64];
         snprintf(what, sizeof what, "channel %zu", i + 1);
         pw_status st = ycheck_keys(y, m, what, keys, sizeof keys / sizeof keys[0]);
@@ -284,7 +286,7 @@ static pw_status load_channels(yload *y, yaml_node_t *seq)
             return st;
         }
         pw_channel_info *ch = &c->channels[i];
-        yaml_node_t *name_node = NULL, *unit_node = NULL;
+        const pw_yaml_node *name_node = NULL, *unit_node = NULL;
         ch->position = "";
         if ((st = yget_string(y, m, "name", what, 1, &ch->name, &name_node)) != PW_OK ||
             (st = yget_string(y, m, "column", what, 1, &ch->column, NULL)) != PW_OK ||
@@ -319,15 +321,15 @@ static pw_status load_channels(yload *y, yaml_node_t *seq)
     return PW_OK;
 }
 
-static pw_status load_runs(yload *y, yaml_node_t *seq, const char *default_speed_file)
+static pw_status load_runs(yload *y, const pw_yaml_node *seq, const char *default_speed_file)
 {
     static const char *const keys[] = {"name", "file",       "date", "months_since_reprofiling",
                                        "zone", "speed_file", "notes"};
     pw_campaign *c = y->c;
-    if (seq->type != YAML_SEQUENCE_NODE) {
+    if (pw_yaml_type(seq) != PW_YAML_SEQUENCE) {
         return yfail(y, seq, PW_ECONFIG, "runs", "'runs' must be a list of runs");
     }
-    size_t n = (size_t)(seq->data.sequence.items.top - seq->data.sequence.items.start);
+    size_t n = pw_yaml_size(seq);
     if (n == 0) {
         return yfail(y, seq, PW_ECONFIG, "runs", "'runs' is empty: give at least one");
     }
@@ -336,7 +338,7 @@ static pw_status load_runs(yload *y, yaml_node_t *seq, const char *default_speed
         return PW_ENOMEM;
     }
     for (size_t i = 0; i < n; i++) {
-        yaml_node_t *m = ynode(y, seq->data.sequence.items.start[i]);
+        const pw_yaml_node *m = pw_yaml_item(seq, i);
         char what[64];
         snprintf(what, sizeof what, "run %zu", i + 1);
         pw_status st = ycheck_keys(y, m, what, keys, sizeof keys / sizeof keys[0]);
@@ -345,7 +347,7 @@ static pw_status load_runs(yload *y, yaml_node_t *seq, const char *default_speed
         }
         pw_run_entry *r = &c->runs[i];
         const char *file = NULL, *speed_file = NULL;
-        yaml_node_t *name_node = NULL, *file_node = NULL, *sf_node = NULL;
+        const pw_yaml_node *name_node = NULL, *file_node = NULL, *sf_node = NULL;
         r->info.date = "";
         r->info.zone = "";
         r->info.notes = "";
@@ -395,7 +397,7 @@ static pw_status load_runs(yload *y, yaml_node_t *seq, const char *default_speed
     return PW_OK;
 }
 
-static pw_status load_root(yload *y, yaml_node_t *root)
+static pw_status load_root(yload *y, const pw_yaml_node *root)
 {
     static const char *const top_keys[] = {"campaign", "description", "vehicle", "time",
                                            "speed",    "channels",    "runs"};
@@ -413,7 +415,7 @@ static pw_status load_root(yload *y, yaml_node_t *root)
         (st = yget_string(y, root, "description", "the campaign", 0, &descr, NULL)) != PW_OK) {
         return st;
     }
-    yaml_node_t *veh = yget(y, root, "vehicle", NULL);
+    const pw_yaml_node *veh = pw_yaml_get(root, "vehicle");
     if (veh) {
         if ((st = ycheck_keys(y, veh, "vehicle", vehicle_keys, 3)) != PW_OK ||
             (st = yget_string(y, veh, "name", "vehicle", 0, &c->vehicle_name, NULL)) != PW_OK ||
@@ -423,8 +425,7 @@ static pw_status load_root(yload *y, yaml_node_t *root)
             return st;
         }
     }
-    yaml_node_t *time_key = NULL;
-    yaml_node_t *tm = yget(y, root, "time", &time_key);
+    const pw_yaml_node *tm = pw_yaml_get(root, "time");
     if (!tm) {
         return yfail(y, root, PW_ECONFIG, "time",
                      "missing required key 'time' (with 'column' or 'fs_hz')");
@@ -442,10 +443,10 @@ static pw_status load_root(yload *y, yaml_node_t *root)
                      "'time' needs exactly one of 'column' (time column [s]) or 'fs_hz' "
                      "(uniform sample rate [Hz])");
     }
-    yaml_node_t *sp = yget(y, root, "speed", NULL);
+    const pw_yaml_node *sp = pw_yaml_get(root, "speed");
     const char *speed_file = NULL;
     if (sp) {
-        yaml_node_t *unit_node = NULL, *file_node = NULL;
+        const pw_yaml_node *unit_node = NULL, *file_node = NULL;
         if ((st = ycheck_keys(y, sp, "speed", speed_keys, 5)) != PW_OK ||
             (st = yget_string(y, sp, "column", "speed", 1, &c->speed_column, NULL)) != PW_OK ||
             (st = yget_string(y, sp, "unit", "speed", 1, &c->speed_unit, &unit_node)) != PW_OK ||
@@ -476,14 +477,14 @@ static pw_status load_root(yload *y, yaml_node_t *root)
             speed_file = resolved;
         }
     }
-    yaml_node_t *chs = yget(y, root, "channels", NULL);
+    const pw_yaml_node *chs = pw_yaml_get(root, "channels");
     if (!chs) {
         return yfail(y, root, PW_ECONFIG, "channels", "missing required key 'channels'");
     }
     if ((st = load_channels(y, chs)) != PW_OK) {
         return st;
     }
-    yaml_node_t *runs = yget(y, root, "runs", NULL);
+    const pw_yaml_node *runs = pw_yaml_get(root, "runs");
     if (!runs) {
         return yfail(y, root, PW_ECONFIG, "runs", "missing required key 'runs'");
     }
@@ -515,35 +516,36 @@ pw_status pw_campaign_load(pw_context *ctx, const char *yaml_path, pw_campaign *
         return PW_FAIL_AT(ctx, PW_ENOENT, yaml_path, 0, 0, NULL, "cannot open campaign '%s': %s",
                           yaml_path, strerror(errno));
     }
-    yaml_parser_t parser;
-    yaml_document_t doc;
-    int have_doc = 0;
-    pw_status st = PW_OK;
+    fclose(f);
+    /* Duplicate keys are kept by the tree and reported here, naming the section. */
+    pw_yaml_options opt;
+    pw_yaml_options_init(&opt);
+    opt.keep_duplicate_keys = 1;
+    pw_yaml_doc *doc = NULL;
     pw_campaign *c = NULL;
-    if (!yaml_parser_initialize(&parser)) {
-        fclose(f);
-        return PW_FAIL(ctx, PW_ENOMEM, "libyaml: cannot initialise the parser");
-    }
-    yaml_parser_set_input_file(&parser, f);
-    if (!yaml_parser_load(&parser, &doc)) {
-        if (parser.error == YAML_MEMORY_ERROR) {
-            st = PW_FAIL(ctx, PW_ENOMEM, "libyaml: out of memory");
-        } else {
-            const yaml_mark_t *mk = &parser.problem_mark;
-            char ctxt[256] = "";
-            if (parser.context) {
-                snprintf(ctxt, sizeof ctxt, " (%s at line %zu)", parser.context,
-                         (size_t)parser.context_mark.line + 1);
+    pw_status st = pw_yaml_load_ex(ctx, yaml_path, &opt, &doc);
+    if (st != PW_OK) {
+        if (opt.syntax_error) {
+            char ctxt[300] = "";
+            if (opt.context[0]) {
+                snprintf(ctxt, sizeof ctxt, " (%s at line %zu)", opt.context, opt.context_line);
             }
-            st = PW_FAIL_AT(ctx, PW_ECONFIG, yaml_path, (size_t)mk->line + 1,
-                            (size_t)mk->column + 1, NULL, "YAML syntax error: %s%s",
-                            parser.problem ? parser.problem : "unknown problem", ctxt);
+            return PW_FAIL_AT(ctx, PW_ECONFIG, yaml_path, opt.problem_line, opt.problem_column,
+                              NULL, "YAML syntax error: %s%s",
+                              opt.problem[0] ? opt.problem : "unknown problem", ctxt);
         }
-        goto done;
+        if (st == PW_EDATA) {
+            /* Structure the tree refuses (unknown anchor, non-scalar key, nesting): a
+             * configuration error of the campaign, at the tree's location. */
+            char msg[1024], field[64];
+            snprintf(msg, sizeof msg, "%s", pw_context_message(ctx));
+            snprintf(field, sizeof field, "%s", pw_context_data_field(ctx));
+            return PW_FAIL_AT(ctx, PW_ECONFIG, yaml_path, pw_context_data_line(ctx),
+                              pw_context_data_column(ctx), field, "%s", msg);
+        }
+        return st;
     }
-    have_doc = 1;
-    yaml_node_t *root = yaml_document_get_root_node(&doc);
-    if (!root) {
+    if (pw_yaml_is_empty(doc)) {
         st = PW_FAIL_AT(ctx, PW_ECONFIG, yaml_path, 1, 1, NULL,
                         "empty campaign file: expected keys campaign, time, channels, runs");
         goto done;
@@ -553,7 +555,7 @@ pw_status pw_campaign_load(pw_context *ctx, const char *yaml_path, pw_campaign *
         st = PW_ENOMEM;
         goto done;
     }
-    yload y = {ctx, yaml_path, &doc, c, ""};
+    yload y = {ctx, yaml_path, doc, c, ""};
     const char *slash = strrchr(yaml_path, '/');
     if (slash) {
         size_t n = (size_t)(slash - yaml_path);
@@ -572,13 +574,9 @@ pw_status pw_campaign_load(pw_context *ctx, const char *yaml_path, pw_campaign *
         st = PW_ENOMEM;
         goto done;
     }
-    st = load_root(&y, root);
+    st = load_root(&y, pw_yaml_root(doc));
 done:
-    if (have_doc) {
-        yaml_document_delete(&doc);
-    }
-    yaml_parser_delete(&parser);
-    fclose(f);
+    pw_yaml_destroy(doc);
     if (st != PW_OK) {
         pw_campaign_destroy(c);
         return st;

@@ -1,11 +1,12 @@
 /*
- * yaml_tree.c — generic YAML document tree on libyaml's event parser (see yaml_tree.h).
+ * yaml_tree.c — generic YAML document tree on libyaml's event parser (include-private/
+ * pw_yaml_tree.h).
  *
  * libyaml marks are 0-based; we store 1-based line and column. Nodes are allocated one by one
  * and owned by the document (a list of all nodes), so aliases can share a node without double
  * frees. Nesting is limited to PW_YAML_MAX_DEPTH to bound the recursion on hostile input.
  */
-#include "yaml_tree.h"
+#include "include-private/pw_yaml_tree.h"
 
 #include "pw_internal.h"
 
@@ -43,6 +44,7 @@ struct pw_yaml_doc {
     size_t n_all, cap_all;
     anchor *anchors;
     size_t n_anchors, cap_anchors;
+    int empty; /* no document in the file */
 };
 
 static pw_status grow(pw_context *ctx, void **p, size_t *cap, size_t need, size_t elem)
@@ -110,11 +112,22 @@ void pw_yaml_destroy(pw_yaml_doc *doc)
 typedef struct {
     pw_yaml_doc *doc;
     yaml_parser_t parser;
+    pw_yaml_options *opt; /* never NULL */
 } parse_state;
 
 static pw_status parser_error(parse_state *ps)
 {
     yaml_parser_t *p = &ps->parser;
+    if (p->error == YAML_MEMORY_ERROR) {
+        return PW_FAIL(ps->doc->ctx, PW_ENOMEM, "libyaml: out of memory");
+    }
+    pw_yaml_options *o = ps->opt;
+    o->syntax_error = 1;
+    snprintf(o->problem, sizeof o->problem, "%s", p->problem ? p->problem : "");
+    snprintf(o->context, sizeof o->context, "%s", p->context ? p->context : "");
+    o->problem_line = p->problem_mark.line + 1;
+    o->problem_column = p->problem_mark.column + 1;
+    o->context_line = p->context_mark.line + 1;
     const char *what = p->problem ? p->problem : "syntax error";
     return PW_FAIL_AT(ps->doc->ctx, PW_EDATA, ps->doc->file, p->problem_mark.line + 1,
                       p->problem_mark.column + 1, NULL, "YAML: %s%s%s", what, p->context ? " " : "",
@@ -229,7 +242,7 @@ static pw_status parse_mapping(parse_state *ps, pw_yaml_node *map, int depth)
         if (strcmp(key->text, "<<") == 0) {
             st = add_merge(doc, map, key, val);
         } else {
-            for (size_t i = 0; i < map->n; i++) {
+            for (size_t i = 0; !ps->opt->keep_duplicate_keys && i < map->n; i++) {
                 if (strcmp(map->keys[i]->text, key->text) == 0) {
                     return PW_FAIL_AT(doc->ctx, PW_EDATA, doc->file, key->line, key->column,
                                       key->text, "duplicate key '%s' (first at line %zu)",
@@ -352,6 +365,7 @@ static pw_status parse_document(parse_state *ps)
             yaml_event_delete(&ev);
             m.line = 0;
             m.column = 0;
+            doc->empty = t == YAML_STREAM_END_EVENT;
             doc->root = node_new(doc, PW_YAML_MAPPING, &m);
             return doc->root ? PW_OK : PW_ENOMEM;
         }
@@ -361,8 +375,13 @@ static pw_status parse_document(parse_state *ps)
     }
 }
 
+void pw_yaml_options_init(pw_yaml_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+}
+
 static pw_status load_common(pw_context *ctx, const char *name, FILE *f, const char *text,
-                             size_t len, pw_yaml_doc **out)
+                             size_t len, pw_yaml_options *opt, pw_yaml_doc **out)
 {
     *out = NULL;
     pw_yaml_doc *doc = pw_calloc(ctx, 1, sizeof *doc);
@@ -375,8 +394,15 @@ static pw_status load_common(pw_context *ctx, const char *name, FILE *f, const c
         pw_free(ctx, doc);
         return PW_ENOMEM;
     }
+    pw_yaml_options defaults;
+    if (!opt) {
+        pw_yaml_options_init(&defaults);
+        opt = &defaults;
+    }
+    opt->syntax_error = 0;
     parse_state ps;
     ps.doc = doc;
+    ps.opt = opt;
     if (!yaml_parser_initialize(&ps.parser)) {
         pw_yaml_destroy(doc);
         return PW_FAIL(ctx, PW_ENOMEM, "libyaml: cannot initialise the parser");
@@ -398,12 +424,18 @@ static pw_status load_common(pw_context *ctx, const char *name, FILE *f, const c
 
 pw_status pw_yaml_load(pw_context *ctx, const char *path, pw_yaml_doc **out)
 {
+    return pw_yaml_load_ex(ctx, path, NULL, out);
+}
+
+pw_status pw_yaml_load_ex(pw_context *ctx, const char *path, pw_yaml_options *opt,
+                          pw_yaml_doc **out)
+{
     FILE *f = fopen(path, "rb");
     if (!f) {
         *out = NULL;
         return PW_FAIL_AT(ctx, PW_ENOENT, path, 0, 0, NULL, "cannot open: %s", strerror(errno));
     }
-    pw_status st = load_common(ctx, path, f, NULL, 0, out);
+    pw_status st = load_common(ctx, path, f, NULL, 0, opt, out);
     if (ferror(f) && st == PW_OK) {
         pw_yaml_destroy(*out);
         *out = NULL;
@@ -416,7 +448,12 @@ pw_status pw_yaml_load(pw_context *ctx, const char *path, pw_yaml_doc **out)
 pw_status pw_yaml_load_string(pw_context *ctx, const char *name, const char *text, size_t len,
                               pw_yaml_doc **out)
 {
-    return load_common(ctx, name, NULL, text, len, out);
+    return load_common(ctx, name, NULL, text, len, NULL, out);
+}
+
+int pw_yaml_is_empty(const pw_yaml_doc *doc)
+{
+    return doc->empty;
 }
 
 const char *pw_yaml_file(const pw_yaml_doc *doc)

@@ -1,5 +1,5 @@
 /*
- * fuzz_campaign.c — libFuzzer harness for the campaign YAML loader (libyaml document walk,
+ * fuzz_campaign.c — libFuzzer harness for the campaign YAML loader (on the io YAML tree,
  * schema checks, did-you-mean), followed by opening and reading every run it accepts. The
  * YAML lives in a per-process scratch folder next to two small data files it may name
  * (d.csv with columns t,a,b,v and s.csv with t,v).

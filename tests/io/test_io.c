@@ -13,6 +13,7 @@ int suite_output(void);
 int suite_profile(void);
 int suite_peaks(void);
 int suite_campaign_write(void);
+int suite_yaml(void);
 
 int main(void)
 {
@@ -26,6 +27,7 @@ int main(void)
     failed += suite_profile();
     failed += suite_peaks();
     failed += suite_campaign_write();
+    failed += suite_yaml();
     fprintf(stderr, "test_io: %d suite(s) failed\n", failed);
     return failed ? 1 : 0;
 }

@@ -341,6 +341,43 @@ size_t pw_peak_table_cell_column(const pw_peak_table *table, size_t i, const cha
 /* The file a table was loaded from, "" for a created one. */
 const char *pw_peak_table_path(const pw_peak_table *table);
 
+/* ---- PSD table settings (the sidecar <PSD.csv>.yaml of `polywear psd`) ------------------
+ *
+ * What a PSD table was computed with: sample rate, Welch settings, the runs (name and number
+ * of segments averaged) and the channel units, as `polywear psd` records them next to its
+ * table (docs/outputs.md). `polywear peaks` reads it to name the runs of a plain-column table
+ * and to know each estimate's segment count. */
+
+typedef struct {
+    double fs_hz;        /* [Hz] > 0, sample rate of the measurement */
+    size_t nperseg;      /* [samples] >= 2 */
+    size_t noverlap;     /* [samples] < nperseg */
+    size_t nfft;         /* [samples] >= nperseg */
+    const char *window;  /* "hann" | "hamming" | "boxcar" */
+    const char *average; /* "mean" | "median" */
+    int plain_columns;   /* column_naming "<channel>": one run, runs[0] */
+    size_t n_runs;
+    const char *const *runs; /* run names, in the table's order */
+    const size_t *segments;  /* Welch segments averaged per run */
+    size_t n_channels;
+    const char *const *channels; /* channel names ... */
+    const char *const *units;    /* ... and their units, where the sidecar gives both */
+} pw_psd_settings_info;
+
+typedef struct pw_psd_settings pw_psd_settings;
+
+/* Read the settings YAML `path`.
+ *   resolution_hz : the table's frequency step [Hz] > 0, checked against fs_hz / nfft (a
+ *                   sidecar left from another table is refused); NaN: not checked
+ * Errors (PW_EDATA, located at the YAML node): not a `polywear psd` sidecar, keys missing,
+ * numbers that are not whole or not finite, Welch settings not understood, a run without a
+ * name or segment count, a resolution that is not the table's. PW_ENOENT/PW_EIO for the file. */
+pw_status pw_psd_settings_load(pw_context *ctx, const char *path, double resolution_hz,
+                               pw_psd_settings **out);
+const pw_psd_settings_info *pw_psd_settings_get(const pw_psd_settings *settings);
+/* NULL is a no-op. */
+void pw_psd_settings_destroy(pw_psd_settings *settings);
+
 /* ---- Output files: written to a temporary, renamed into place on commit ------------- */
 
 typedef struct pw_output pw_output;
@@ -383,79 +420,6 @@ void pw_output_group_abort(pw_output_group *group);
 /* The file another writer (e.g. pw_plot_create) should produce for this output: the
  * temporary of a regular output, the target itself for a device/FIFO, NULL for stdout. */
 const char *pw_output_write_path(const pw_output *output);
-
-/* ---- YAML document tree (used by the model and calibration loaders) -------------------
- *
- * One document is parsed with libyaml into mappings, sequences and scalars. Every node keeps
- * the 1-based line and column of its first character, so loaders built on it can report
- * `file:line:col` for any value. Anchors and aliases are resolved (an alias is the anchored
- * node itself) and the YAML 1.1 merge key `<<` is honoured by pw_yaml_get(), so a model can
- * declare a template once (`wheelset: &ws {...}`) and reuse it (`<<: *ws`). No libyaml type
- * appears here. */
-
-typedef enum { PW_YAML_SCALAR, PW_YAML_SEQUENCE, PW_YAML_MAPPING } pw_yaml_type_id;
-
-typedef struct pw_yaml_doc pw_yaml_doc;
-typedef struct pw_yaml_node pw_yaml_node;
-
-/* Parse the first document of the file `path`. Syntax errors carry the file, line and column.
- * An empty file gives an empty mapping as root. */
-pw_status pw_yaml_load(pw_context *ctx, const char *path, pw_yaml_doc **out);
-
-/* Parse `len` bytes of YAML text; `name` is used as the file name in error locations. */
-pw_status pw_yaml_load_string(pw_context *ctx, const char *name, const char *text, size_t len,
-                              pw_yaml_doc **out);
-
-/* Free the document and all its nodes. NULL is a no-op. */
-void pw_yaml_destroy(pw_yaml_doc *doc);
-
-/* The file name given at load time (for error locations). */
-const char *pw_yaml_file(const pw_yaml_doc *doc);
-
-const pw_yaml_node *pw_yaml_root(const pw_yaml_doc *doc);
-pw_yaml_type_id pw_yaml_type(const pw_yaml_node *node);
-size_t pw_yaml_line(const pw_yaml_node *node);   /* 1-based */
-size_t pw_yaml_column(const pw_yaml_node *node); /* 1-based */
-
-/* Scalar text (NUL-terminated), or NULL when the node is not a scalar. */
-const char *pw_yaml_scalar(const pw_yaml_node *node);
-
-/* Number of entries of a mapping (pairs, merge keys excluded) or items of a sequence; 0 for a
- * scalar. */
-size_t pw_yaml_size(const pw_yaml_node *node);
-
-/* Sequence item i, or mapping value i (in document order, merge keys excluded). */
-const pw_yaml_node *pw_yaml_item(const pw_yaml_node *node, size_t i);
-
-/* Key (scalar node) of mapping entry i. */
-const pw_yaml_node *pw_yaml_key(const pw_yaml_node *node, size_t i);
-
-/* Value of `key` in a mapping, looking into `<<` merged mappings when the key is not set
- * locally (local keys win); NULL when absent or when node is not a mapping. */
-const pw_yaml_node *pw_yaml_get(const pw_yaml_node *node, const char *key);
-
-/* All keys of a mapping including merged ones, without duplicates, local keys first: writes
- * up to max pointers into keys (key nodes) and returns the total count. */
-size_t pw_yaml_keys(const pw_yaml_node *node, const pw_yaml_node **keys, size_t max);
-
-/* Convert a scalar to a finite double ("1.2e6", ".inf" is rejected). On failure returns
- * PW_EDATA located at the node, naming `field`. */
-pw_status pw_yaml_double(pw_context *ctx, const pw_yaml_doc *doc, const pw_yaml_node *node,
-                         const char *field, double *out);
-
-/* Check that every key of the mapping `node` (merged ones included) is in allowed[0..n-1];
- * otherwise PW_EDATA at the offending key: "unknown key 'kzz' in WHERE (did you mean 'kz'?)".
- * Also fails with PW_EDATA when node is not a mapping. */
-pw_status pw_yaml_check_keys(pw_context *ctx, const pw_yaml_doc *doc, const pw_yaml_node *node,
-                             const char *where, const char *const *allowed, size_t n);
-
-/* Record PW_EDATA (or `code`) at the node's location with a formatted message. */
-pw_status pw_yaml_fail(pw_context *ctx, pw_status code, const pw_yaml_doc *doc,
-                       const pw_yaml_node *node, const char *field, const char *fmt, ...)
-#if defined(__GNUC__) || defined(__clang__)
-    __attribute__((format(printf, 6, 7)))
-#endif
-    ;
 
 #ifdef __cplusplus
 }
