@@ -1,10 +1,12 @@
 /*
- * polywear/io.h — campaign description (YAML), streaming CSV ingest with documented repairs,
- * small-table CSV loading, atomic output files.
+ * polywear/io.h — one owner per file format: campaign description (YAML, load and save),
+ * streaming CSV ingest with documented repairs, small-table CSV loading, wheel profiles, peak
+ * tables, PSD table settings, atomic output files.
  *
- * Units: everything handed out is SI (accelerations m/s^2, speed m/s, time s); the units
- * written in the files (g, mg, km/h, ...) are converted here, once. See docs/campaign.md for
- * the YAML schema and docs/ingest.md for the repair policy.
+ * Units: everything handed out is SI (accelerations m/s^2, speed m/s, time s, angles rad,
+ * radius deviations m); the units written in the files (g, mg, km/h, deg, mm, um, ...) are
+ * converted here, once. See docs/campaign.md for the YAML schema, docs/ingest.md for the
+ * repair policy and docs/formats.md for the other formats.
  */
 #ifndef POLYWEAR_IO_H
 #define POLYWEAR_IO_H
