@@ -22,7 +22,7 @@
  * cos g)); the force N n is then the gradient of the contact potential (2/5) C_H delta^(5/2),
  * so the undamped model conserves energy.
  *
- * Creepages (DESIGN.md §5, Kalker's definition: slip velocity of the wheel relative to the
+ * Creepages (docs/dynamics.md, docs/design.md §8; Kalker's definition: slip velocity of the wheel relative to the
  * rail over V, in the contact plane), with Omega = V/R0 + beta' (beta the spin perturbation
  * when the wheelset has a pitch DOF) and the contact-point velocity v_c, angular velocity
  * w_c and yaw psi from the rows:
@@ -474,8 +474,9 @@ static pw_status eval(pw_sim *s, double t, const double *y, double *ydot, int re
         double theta = dist / wh->R0 + beta;
         double theta_rate = V / wh->R0 + betad;
         double drw = 0.0; /* d r_w / d theta */
-        double rw =
-            wh->prof_n ? pw_spline_eval_d_(wh->prof_y, wh->prof_m, wh->prof_n, theta, &drw) : 0.0;
+        double rw = wh->prof_n
+                        ? pw_periodic_spline_eval_d(wh->prof_y, wh->prof_m, wh->prof_n, theta, &drw)
+                        : 0.0;
         double zr = 0.0, dzr = 0.0;             /* rail level and d z_r / d pos */
         double yr = 0.0, dyr = 0.0, d2yr = 0.0; /* alignment y_r, y_r', y_r'' (ramped) */
         if (s->track) {
@@ -885,7 +886,7 @@ static pw_status init_solver(pw_sim *s)
     return st;
 }
 
-pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, pw_sim **out)
+pw_status pw_sim_create(pw_context *ctx, const pw_model *m, const pw_sim_config *cfg, pw_sim **out)
 {
     *out = NULL;
     if (!m || !cfg) {
@@ -948,7 +949,10 @@ pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, 
     double *Mm = NULL;
     s->Kp = pw_calloc(ctx, n * n, sizeof *s->Kp);
     s->C = pw_calloc(ctx, n * n, sizeof *s->C);
-    Mm = pw_calloc(ctx, n * n, sizeof *Mm);
+    /* The static wheel loads [N] and contact stiffnesses [N/m] follow the mass matrix. */
+    Mm = pw_calloc(ctx, n * n + 2 * m->n_wheels, sizeof *Mm);
+    double *wheel_load = Mm ? Mm + n * n : NULL;
+    double *wheel_k = Mm ? wheel_load + m->n_wheels : NULL;
     s->minv = pw_calloc(ctx, n, sizeof *s->minv);
     s->force = pw_calloc(ctx, n, sizeof *s->force);
     s->mx = pw_calloc(ctx, s->nq ? s->nq : 1, sizeof *s->mx);
@@ -970,7 +974,7 @@ pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, 
             goto fail;
         }
     }
-    st = pw_model_assemble(ctx, m, Mm, s->Kp, s->C);
+    st = pw_model_assemble(ctx, m, Mm, s->Kp, s->C, wheel_load, wheel_k);
     if (st != PW_OK) {
         goto fail;
     }
@@ -1004,7 +1008,7 @@ pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, 
             sim_wheel *wh = &s->wheels[w];
             wh->row.n = 0;
             pw_model_point_row_(m, b, bd->n_markers - 2 + (size_t)side, NULL, 1.0, &wh->row);
-            double kH = m->wheel_k[w];
+            double kH = wheel_k[w];
             for (size_t p = 0; p < wh->row.n; p++) {
                 for (size_t r = 0; r < wh->row.n; r++) {
                     s->Kp[wh->row.idx[p] * n + wh->row.idx[r]] -=
@@ -1012,7 +1016,7 @@ pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, 
                 }
             }
             wh->R0 = bd->wheel_radius;
-            wh->N0 = m->wheel_load[w];
+            wh->N0 = wheel_load[w];
             wh->delta0 = 1.5 * wh->N0 / kH;
             wh->CH = wh->N0 / (wh->delta0 * sqrt(wh->delta0));
             wh->N0c = wh->CH * wh->delta0 * sqrt(wh->delta0);
@@ -1028,7 +1032,7 @@ pw_status pw_sim_create(pw_context *ctx, pw_model *m, const pw_sim_config *cfg, 
             wh->lat_dof = bd->dof[PW_AX_Y];
             wh->rr_slope = wh->side * cp->conicity;
             /* The gravitational stiffness of pw_model_assemble (lib/model/assemble.c). */
-            wh->kgrav = m->wheel_load[w] * cp->conicity / bd->half_gauge;
+            wh->kgrav = wheel_load[w] * cp->conicity / bd->half_gauge;
             wh->b_c = bd->half_gauge;
             wh->x0 = bd->cog[0];
             pw_hertz_input hin;
@@ -1268,7 +1272,10 @@ pw_status pw_sim_set_wheel_profile(pw_sim *s, size_t wheel, const double *r, siz
     }
     sim_wheel *wh = &s->wheels[wheel];
     memcpy(wh->prof_y, r, n * sizeof *r);
-    pw_spline_periodic_(wh->prof_y, n, 2.0 * PW_PI / (double)n, wh->prof_m, s->spline_scratch);
+    pw_status st = pw_periodic_spline_fit(s->ctx, wh->prof_y, n, wh->prof_m, s->spline_scratch);
+    if (st != PW_OK) {
+        return st;
+    }
     wh->prof_n = n;
     return PW_OK;
 }
