@@ -12,8 +12,7 @@
 
 #include "polywear/io.h"
 
-/* The io module's private YAML tree (the calibration YAML is read through it). */
-#include "../lib/io/include-private/pw_yaml_tree.h"
+#include "yaml_tree.h" /* the io module's YAML document tree (private to the library) */
 
 #include <fnmatch.h>
 #include <math.h>

@@ -24,8 +24,7 @@
 #include "polywear/io.h"
 #include "polywear/signal.h"
 
-/* The io module's private YAML tree (the spec is read through it). */
-#include "../io/include-private/pw_yaml_tree.h"
+#include "yaml_tree.h" /* the io module's YAML document tree (private to the library) */
 
 #include <math.h>
 #include <stdio.h>

@@ -9,7 +9,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "io_impl.h"
 
-#include "include-private/pw_yaml_tree.h"
+#include "yaml_tree.h"
 
 #include <errno.h>
 #include <math.h>

@@ -5,7 +5,7 @@
  */
 #include "io_impl.h"
 
-#include "include-private/pw_yaml_tree.h"
+#include "yaml_tree.h"
 
 #include <math.h>
 #include <string.h>

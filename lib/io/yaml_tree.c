@@ -1,12 +1,11 @@
 /*
- * yaml_tree.c — generic YAML document tree on libyaml's event parser (include-private/
- * pw_yaml_tree.h).
+ * yaml_tree.c — generic YAML document tree on libyaml's event parser (yaml_tree.h).
  *
  * libyaml marks are 0-based; we store 1-based line and column. Nodes are allocated one by one
  * and owned by the document (a list of all nodes), so aliases can share a node without double
  * frees. Nesting is limited to PW_YAML_MAX_DEPTH to bound the recursion on hostile input.
  */
-#include "include-private/pw_yaml_tree.h"
+#include "yaml_tree.h"
 
 #include "pw_internal.h"
 

@@ -7,7 +7,7 @@
  */
 #include "model_impl.h"
 
-#include "../io/include-private/pw_yaml_tree.h"
+#include "yaml_tree.h"
 
 #include <math.h>
 #include <stdio.h>

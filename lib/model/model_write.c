@@ -10,7 +10,7 @@
  */
 #include "model_impl.h"
 
-#include "../io/include-private/pw_yaml_tree.h"
+#include "yaml_tree.h"
 
 #include <ctype.h>
 #include <stdio.h>

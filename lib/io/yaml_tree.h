@@ -1,5 +1,5 @@
 /*
- * pw_yaml_tree.h — the YAML document tree of the io module, private to the library: the
+ * yaml_tree.h — the YAML document tree of the io module, private to the library: the
  * campaign, model, calibration and synth loaders read their YAML through it (libyaml stays
  * inside lib/io). Not installed; no libyaml type appears here.
  *
@@ -10,8 +10,8 @@
  * declare a template once (`wheelset: &ws {...}`) and reuse it (`<<: *ws`). No libyaml type
  * appears here. */
 
-#ifndef PW_YAML_TREE_H
-#define PW_YAML_TREE_H
+#ifndef POLYWEAR_YAML_TREE_H
+#define POLYWEAR_YAML_TREE_H
 
 #include "polywear/core.h"
 
