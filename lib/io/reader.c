@@ -530,8 +530,8 @@ static pw_status finish_input(pw_run_reader *r)
  * numbers and "line too long" are unchanged; one read per chunk, no per-line copy), and
  * cfg.parse_workers threads split the chunks into lines and parse them ahead with their own libcsv
  * parser and number conversion into a row buffer. The main thread then consumes the chunks strictly
- * in file order, one physical line per call as before, and runs the sequential stages (time checks,
- * missing values, ring, resampler) on the worker's rows.
+ * in file order, one physical line per call as the sequential reader does, and runs the sequential
+ * stages (time checks, missing values, ring, resampler) on the worker's rows.
  *
  * A worker starts every chunk from a clean parser (no open record). That is exactly the state
  * the sequential parser has at that point when the chunk holds no '"' at all and the main
@@ -543,12 +543,11 @@ static pw_status finish_input(pw_run_reader *r)
  * bytes only, never on thread timing, and both ways produce the same rows, so results and
  * errors are bit for bit those of the sequential reader. A worker stops at the first error
  * of its chunk and records it with its line and column; the main thread raises it when it
- * reaches that line, after the rows before it (an earlier error wins, as before).
- * The block size follows the mean line length seen so far, so that a block holds about
- * 3/4 of PAR_LINES lines; a block with more lines than that (blank lines, a sudden change of
- * line length) is parsed by the main thread, like a chunk with quotes.
- * Memory: PAR_SLOTS chunk buffers of chunk_bytes plus line and row tables of PAR_LINES
- * entries, fixed at open. */
+ * reaches that line, after the rows before it (an error earlier in the file wins, as in the
+ * sequential reader). The block size follows the mean line length seen so far, so that a block
+ * holds about 3/4 of PAR_LINES lines; a block with more lines than that (blank lines, a sudden
+ * change of line length) is parsed by the main thread, like a chunk with quotes. Memory: PAR_SLOTS
+ * chunk buffers of chunk_bytes plus line and row tables of PAR_LINES entries, fixed at open. */
 
 #define PAR_WORKERS_MAX 8
 #define PAR_SLOTS       8

@@ -157,7 +157,7 @@ typedef struct {
     int had_bom;                         /* the file started with a UTF-8 byte-order mark */
     int had_units_row;                   /* a second header row of units was found and used */
     char delimiter;                      /* field delimiter used */
-    /* Additions (io engineer): */
+    /* Repair and resampling counts: */
     size_t frames_interpolated; /* frames interpolated because no row was within
                                    jitter_tolerance*T of the grid time (gaps excluded) */
     size_t frames_gap_filled;   /* frames interpolated inside bridged time gaps */
@@ -473,7 +473,7 @@ FILE *pw_output_file(pw_output *output);
 /* 1 when the output is a regular file written through a temporary; 0 for stdout and for an
  * existing non-regular target (device, FIFO) written in place — no sidecar belongs there. */
 int pw_output_is_regular(const pw_output *output);
-/* Addition: fsync(2) the temporary before the rename on commit (default off: slower, but the
+/* fsync(2) the temporary before the rename on commit (default off: slower, but the
  * file survives a power cut). No effect on stdout. */
 void pw_output_set_fsync(pw_output *output, int enable);
 /* Flush, check for write errors, rename into place. Destroys the object. */

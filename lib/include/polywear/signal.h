@@ -110,7 +110,7 @@ double pw_psd_median_bias(size_t n);
 pw_status pw_welch(pw_context *ctx, const pw_psd_config *cfg, double fs, const double *x, size_t n,
                    double *freq_hz, double *pxx, size_t *n_bins);
 
-/* ==== Sperling ride index (owner: ride/comfort/resonance) ================================ */
+/* ==== Sperling ride index ================================================================ */
 /* Sperling's Wertungsziffer Wz per window (docs/ride.md). For a pure sine of
  * peak amplitude a [cm/s^2] at f both aggregations give Wz = (a B(f))^0.3. */
 
@@ -199,7 +199,7 @@ pw_status pw_sperling_wz(pw_context *ctx, const pw_sperling_config *cfg,
                          pw_ride_direction direction, double fs_hz, const double *x, size_t n,
                          double *wz);
 
-/* ==== EN 12299 comfort (owner: ride/comfort/resonance) =================================== */
+/* ==== EN 12299 comfort =================================================================== */
 /* EN 12299:2009 ride comfort for passengers (docs/comfort.md): frequency weightings Wb
  * (vertical) and Wd (horizontal) of EN 12299 / ISO 2631-1 / ISO 2631-4, realised as cascaded
  * biquads (band-limiting high-pass 0.4 Hz and low-pass 100 Hz, acceleration-velocity
@@ -293,7 +293,7 @@ const char *pw_comfort_class(double n);
 void pw_comfort_reset(pw_comfort *comfort);
 void pw_comfort_destroy(pw_comfort *comfort);
 
-/* ==== Speed-binned ride index, resonance speeds (owner: ride/comfort/resonance) ========== */
+/* ==== Speed-binned ride index, resonance speeds ========================================== */
 /* Sperling windows binned by their mean speed (docs/resonance.md). A resonance speed is a
  * bin whose mean Wz is a local maximum among the populated bins (the lowest and highest
  * populated bins excluded) with a prominence (scipy.signal.peak_prominences on the populated
@@ -375,7 +375,7 @@ pw_status pw_ride_bins_resonances(pw_ride_bins *bins, double wheel_diameter_m,
 
 void pw_ride_bins_destroy(pw_ride_bins *bins);
 
-/* ==== PSD peaks (owner: peaks/campbell/roughness) ======================================== */
+/* ==== PSD peaks ========================================================================== */
 /* Local maxima of a PSD with their prominence in dB (the definition of
  * scipy.signal.peak_prominences applied to 10·log10 P), sub-bin refinement by a parabola
  * through the three dB values around the maximum, and the half-power (-3.01 dB) bandwidth,
@@ -645,7 +645,7 @@ pw_status pw_peaks_table_write(pw_context *ctx, FILE *f, const pw_peak_set *sets
 pw_status pw_peaks_growth_write(pw_context *ctx, FILE *f, const pw_peak_set *sets,
                                 const pw_peak_growth_row *rows, size_t n_rows);
 
-/* ==== Campbell diagram, order spectrum (owner: peaks/campbell/roughness) ================= */
+/* ==== Campbell diagram, order spectrum =================================================== */
 /* Campbell map: STFT of one channel (segments of nperseg samples, Welch density scaling
  * |X|^2/(fs Σw^2), one-sided), each segment tagged with its mean speed and averaged into the
  * speed bin it falls in. Wheel-order lines are f = n·V/(π·D). Order spectrum: the signal
@@ -725,7 +725,7 @@ double pw_order_spectrum_revolutions(const pw_order_spectrum *o);
 pw_status pw_order_spectrum_result(const pw_order_spectrum *o, double *order, double *psd);
 void pw_order_spectrum_destroy(pw_order_spectrum *o);
 
-/* ==== Wheel roughness spectra (owner: peaks/campbell/roughness) ========================== */
+/* ==== Wheel roughness spectra ============================================================ */
 /* Per-order amplitude of a wheel circumferential profile r(θ) (radius deviation, 2π-periodic):
  * r(θ) = a_0 + Σ a_n cos nθ + b_n sin nθ, d_n = sqrt(a_n² + b_n²) (peak amplitude), level
  * L_n = 20 log10(d_n / 1 µm) (Fu, Bruni & Luo, Eq. 6–7); the rms variant
@@ -811,7 +811,7 @@ typedef struct {
 pw_status pw_roughness_bands(pw_context *ctx, const pw_roughness_order *orders, size_t n_orders,
                              pw_roughness_band *bands, size_t max_bands, size_t *n_bands);
 
-/* ==== Periodic profiles: harmonics, smoothing spline, periodic cubic spline =============== */
+/* ==== Periodic profiles: harmonics, smoothing spline, periodic cubic spline ============== */
 /* The one harmonic convention of polywear (docs/units.md "Harmonics", docs/harmonics.md). A
  * 2π-periodic profile r(θ) (a wheel's radius deviation, a wear depth, a track period mapped to
  * θ = 2π s / L) is written
