@@ -11,6 +11,10 @@ int suite_misc(void);
 int suite_par(void);
 int suite_output(void);
 int suite_stream(void);
+int suite_profile(void);
+int suite_peaks(void);
+int suite_campaign_write(void);
+int suite_yaml(void);
 
 int main(void)
 {
@@ -22,6 +26,10 @@ int main(void)
     failed += suite_par();
     failed += suite_output();
     failed += suite_stream();
+    failed += suite_profile();
+    failed += suite_peaks();
+    failed += suite_campaign_write();
+    failed += suite_yaml();
     fprintf(stderr, "test_io: %d suite(s) failed\n", failed);
     return failed ? 1 : 0;
 }
