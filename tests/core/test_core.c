@@ -57,8 +57,30 @@ static pw_status raise_data_error(pw_context *ctx)
                       "non-numeric value '%s' in column %s", "1,2e-3", "acc_bogie_z");
 }
 
+/* The tolerance rule of pw_check.h itself: a check that cannot fail tests nothing. NaN never
+ * passes (not even against a NaN reference), infinity only against the same infinity, and a
+ * negative or non-finite tolerance accepts nothing. */
+static void test_check_rule(void)
+{
+    PW_CHECK(pw_check_tol_ok_(2.385, 2.385, 0, 0), "equal");
+    PW_CHECK(pw_check_tol_ok_(2.385 + 1e-9, 2.385, 1e-9, 0), "within rtol");
+    PW_CHECK(!pw_check_tol_ok_(2.385 + 1e-8, 2.385, 1e-9, 1e-9), "outside rtol + atol");
+    PW_CHECK(!pw_check_tol_ok_(NAN, NAN, 0, 0), "NaN against NaN fails");
+    PW_CHECK(!pw_check_tol_ok_(NAN, 2.385, 1, 1), "NaN fails");
+    PW_CHECK(!pw_check_tol_ok_(2.385, NAN, 1, 1), "NaN reference fails");
+    PW_CHECK(pw_check_tol_ok_(INFINITY, INFINITY, 0, 0), "+inf as asked");
+    PW_CHECK(!pw_check_tol_ok_(-INFINITY, INFINITY, 1, 1), "-inf is not +inf");
+    PW_CHECK(!pw_check_tol_ok_(INFINITY, 1e300, 1, 1), "inf against finite");
+    PW_CHECK(!pw_check_tol_ok_(1e300, INFINITY, 1, 1), "finite against inf");
+    PW_CHECK(!pw_check_tol_ok_(2.385, 1.0, INFINITY, 0), "infinite rtol");
+    PW_CHECK(!pw_check_tol_ok_(2.385, 1.0, 0, NAN), "NaN atol");
+    PW_CHECK(!pw_check_tol_ok_(2.385, 2.385, -1e-3, 0), "negative rtol");
+    PW_CHECK_NAN(NAN, "PW_CHECK_NAN");
+}
+
 int main(void)
 {
+    test_check_rule();
     /* Status texts and exit codes come from one list. */
     PW_CHECK(strcmp(pw_status_str(PW_OK), "success") == 0, "PW_OK text");
     PW_CHECK(strcmp(pw_status_str(PW_EDATA), "bad input data") == 0, "PW_EDATA text");
