@@ -245,7 +245,12 @@ static void test_static(pw_context *ctx)
             mass += pw_model_param_value(m, i);
         }
     }
-    PW_CHECK(pw_model_get_param(ctx, m, "gravity", &g) == PW_OK || (g = 9.80665) > 0, "g");
+    /* The reference is the value metro-lim.yaml states (gravity: 9.80665), not the model's
+     * own number: a loader that dropped or mangled it must fail here. */
+    const double g_ref = 9.80665;
+    PW_CHECK(pw_model_get_param(ctx, m, "gravity", &g) == PW_OK, "gravity: %s",
+             pw_context_message(ctx));
+    PW_CHECK_TOL(g, g_ref, 0, 0, "gravity of the model file");
     for (int variant = 0; variant < 3; variant++) {
         pw_sim_config cfg;
         pw_sim_config_init(&cfg);
@@ -273,7 +278,7 @@ static void test_static(pw_context *ctx)
                          0, "delta0 wheel %zu", w);
         }
         PW_CHECK(pw_sim_wheel_count(sim) == 8, "8 wheels");
-        PW_CHECK_TOL(sumN, mass * g, 1e-9, 0, "wheel loads = weight (variant %d)", variant);
+        PW_CHECK_TOL(sumN, mass * g_ref, 1e-9, 0, "wheel loads = weight (variant %d)", variant);
         PW_CHECK(pw_sim_advance(sim, 0.2) == PW_OK, "advance");
         PW_CHECK(c.max_acc < 1e-9, "at rest: max |q''| = %g", c.max_acc);
         PW_CHECK(c.max_q < 1e-15, "at rest: max |q| = %g", c.max_q);
