@@ -58,8 +58,8 @@ rmdir r.csv.yaml
 # ---- 5. peaks PSD.csv keeps the run (from psd.csv.yaml) and records the threshold.
 expect 0 "peaks of a one-run psd table" -- "$PW" peaks psd.csv -o pt.csv
 checks=$((checks + 1))
-awk -F, 'NR > 1 && $1 != "m06" { bad = 1 } END { exit bad }' pt.csv ||
-    fail "run column is m06 in every row: $(head -3 pt.csv)"
+awk -F, 'NR > 1 && $1 != "m06" { bad = 1 } END { exit bad || NR < 2 }' pt.csv ||
+    fail "run column is m06 in every row (and there are rows): $(head -3 pt.csv)"
 contains pt.csv.yaml "psd_sidecar: \"psd.csv.yaml\"" "peaks sidecar names the psd sidecar"
 contains pt.csv.yaml "segments: 86, k_eff: 81.52" "segment count and K_eff recorded"
 contains pt.csv.yaml "min_prominence_db: 6," "6 dB floor at 86 segments"
@@ -75,7 +75,8 @@ expect 0 "peaks with a broken sidecar" -- "$PW" peaks bad.csv -o pb.csv
 contains err.txt "bad.csv.yaml:[0-9]*:[0-9]*: warning:" "located warning for the broken sidecar"
 contains err.txt "segment count unknown" "note: threshold not tied to the scatter"
 checks=$((checks + 1))
-awk -F, 'NR > 1 && $1 != "" { bad = 1 } END { exit bad }' pb.csv || fail "run empty without sidecar"
+awk -F, 'NR > 1 && $1 != "" { bad = 1 } END { exit bad || NR < 2 }' pb.csv ||
+    fail "run empty without sidecar (and there are rows)"
 # A stale sidecar (another resolution) is refused with a warning, not used.
 "$PW" psd "$C" --run m01 -c bogie_z --nperseg 2048 -o other.csv 2>/dev/null
 cp psd.csv stale.csv

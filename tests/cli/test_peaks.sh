@@ -114,7 +114,7 @@ within "$(field camp.csv '$1 == "m01" && $2 == "motor_z" && $3 > 40 && $3 < 45' 
     "motor bounce peak (m01)"
 checks=$((checks + 1))
 awk -F, 'NR > 1 && $2 == "motor_z" && $3 > 40 && $3 < 45 { f[$1] = $3 }
-    END { exit !(f["m06"] < f["m01"] - 0.2) }' camp.csv ||
+    END { exit !(("m06" in f) && ("m01" in f) && f["m06"] < f["m01"] - 0.2) }' camp.csv ||
     fail "motor bounce peak lower in m06 than in m01: $(grep motor_z camp.csv | head -3)"
 
 # ---- campbell -------------------------------------------------------------------------------

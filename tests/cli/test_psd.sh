@@ -127,8 +127,8 @@ EOF
 if expect 0 "campaign, two runs" -- "$PW" psd camp/campaign.yaml --nperseg 400 -o camp.csv; then
     contains camp.csv "^frequency_hz,a:carbody_z,b:carbody_z$" "run:channel columns"
     # Run b is run a scaled by 2 in acc_z: its PSD is 4x (to rounding).
-    awk -F, 'NR > 1 && $2 > 1e-6 { r = $3 / $2; if (r < 4 * (1 - 1e-9) || r > 4 * (1 + 1e-9)) bad++ }
-        END { exit bad > 0 }' camp.csv || fail "run b is not 4x run a"
+    awk -F, 'NR > 1 && $2 > 1e-6 { n++; r = $3 / $2; if (r < 4 * (1 - 1e-9) || r > 4 * (1 + 1e-9)) bad++ }
+        END { exit bad > 0 || n < 10 }' camp.csv || fail "run b is not 4x run a (or < 10 lines compared)"
     checks=$((checks + 1))
 fi
 if expect 0 "campaign --run" -- "$PW" psd camp/campaign.yaml --run b --nperseg 400 -o b.csv; then

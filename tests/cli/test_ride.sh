@@ -99,8 +99,8 @@ expect_exit "comfort sine" 0 "$PW" comfort sine.csv --time-column time_s --speed
     speed_kmh -c acc_z:z -o cc.csv --zones zones.csv --zone-s 20
 head -1 cc.csv | grep -q '^position,t_start_s,t_end_s,speed_kmh,a_x_ms2,a_y_ms2,a_z_ms2,cc_x,cc_y,cc_z$' ||
     bad "comfort header: $(head -1 cc.csv)"
-awk -F, 'NR > 1 { d = $10 - 2 * $7; if (d < 0) d = -d; if (!($7 > 0) || d > 1e-9 * $10) bad = 1 }
-         END { exit bad }' cc.csv && ok "comfort: cc_z = 2 a_z" || bad "comfort: cc_z != 2 a_z"
+awk -F, 'NR > 1 { n++; d = $10 - 2 * $7; if (d < 0) d = -d; if (!($7 > 0) || d > 1e-9 * $10) bad = 1 }
+         END { exit bad || n == 0 }' cc.csv && ok "comfort: cc_z = 2 a_z" || bad "comfort: cc_z != 2 a_z"
 zones=$(awk 'END { print NR - 1 }' zones.csv)
 [ "$zones" = 2 ] && ok "comfort: 2 zones of 20 s (one partial)" || bad "comfort: $zones zones"
 awk -F, 'NR == 2 { d = $10 - 6 * $9; if (d < 0) d = -d; exit !($9 > 0 && d <= 1e-9 * $10 && $6 == 1) }' \
@@ -143,7 +143,8 @@ if [ -f "$CAMPAIGN" ]; then
             bad "resonance sample $run: $(cat sample-flagged.csv)"
     done
     awk -F, 'NR > 1 && $2 == "motor_z" && $4 > 40 && $4 < 45 { p[$1] = $6 }
-             END { exit !(p["m01"] > 0 && p["m01"] < p["m02"] && p["m02"] < p["m06"]) }' \
+             END { exit !(("m02" in p) && ("m06" in p) && p["m01"] > 0 && p["m01"] < p["m02"] &&
+                          p["m02"] < p["m06"]) }' \
         sample-flagged.csv && ok "resonance: prominence grows m01 < m02 < m06" ||
         bad "resonance prominence growth: $(cat sample-flagged.csv)"
     "$PW" resonance "$CAMPAIGN" -c motor_z --band 0.5:100 --min-windows 1 \

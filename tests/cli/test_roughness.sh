@@ -69,9 +69,11 @@ contains orders.csv.yaml "resampled: false" "uniform input not resampled"
 contains bands.csv "^wavelength_centre_m,wavelength_lower_m,wavelength_upper_m" "band header"
 # Band k = -6 (0.2512 m, 0.2239..0.2818 m) holds orders 9 and 10 (8.5..10.3): rms of order 9.
 checks=$((checks + 1))
+# (An `exit` in a main action still runs END: the verdict is kept in `bad` and given there.)
 awk -F, 'NR > 1 && $1 > 0.2511 && $1 < 0.2513 { found = 1;
-    if ($4 != 9 || $5 != 10) exit 1; l = 20 * log(0.0873 / sqrt(2) * 1000) / log(10);
-    d = $8 - l; if (d < 0) d = -d; if (d > 1e-6) exit 1 } END { exit !found }' bands.csv ||
+    if ($4 != 9 || $5 != 10) { bad = 1; exit } l = 20 * log(0.0873 / sqrt(2) * 1000) / log(10);
+    d = $8 - l; if (d < 0) d = -d; if (d > 1e-6) { bad = 1; exit } } END { exit bad || !found }' \
+    bands.csv ||
     fail "band 0.2512 m: orders 9..10 at the rms level of order 9"
 
 # Closed profile in um: same numbers.

@@ -54,7 +54,7 @@ contains run.csv.yaml "static_wheel_loads_n" "sidecar loads"
 cr=$(col run.csv wheelset_1_left_radius_dev_m)
 worst=$(awk -F, -v c="$cr" 'NR > 1 && $1 > 0.15 {
     V = 61.3 / 3.6; r = 5e-5 * cos(8 * V * $1 / 0.365 - 30 * 3.14159265358979 / 180);
-    d = $c - r; if (d < 0) d = -d; if (d > m) m = d } END { print m + 0 }' run.csv)
+    n++; d = $c - r; if (d < 0) d = -d; if (d > m) m = d } END { if (n > 100) print m + 0 }' run.csv)
 near "$worst" 0 0 5e-10 "radius deviation at the contact = polygon"
 # Normal force oscillates around the static load.
 cn=$(col run.csv wheelset_1_left_normal_force_n)
@@ -66,7 +66,8 @@ expect 0 "round" -- "$PW" simulate "$MODEL" --speed 40 --duration 0.05 --contact
     --outputs normal --wheels 3 -o round.csv --quiet
 contains round.csv "^time_s,wheelset_2_right_normal_force_n,wheelset_2_right_penetration_m$" "wheels/outputs"
 l4=$(sed -n 's/^static_wheel_loads_n: \[[^,]*,[^,]*,[^,]*, \([0-9.e+]*\),.*/\1/p' round.csv.yaml)
-spread=$(awk -F, -v l="$l4" 'NR > 1 { d = $2 - l; if (d < 0) d = -d; if (d > m) m = d } END { print m + 0 }' round.csv)
+spread=$(awk -F, -v l="$l4" 'NR > 1 { n++; d = $2 - l; if (d < 0) d = -d; if (d > m) m = d }
+    END { if (n > 10 && l != "") print m + 0 }' round.csv)
 near "$spread" 0 0 1e-6 "round wheel: N = N0"
 
 # Determinism: the same run twice gives the same bytes.
