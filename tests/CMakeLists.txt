@@ -1,61 +1,43 @@
 # One test program per module (several source files each), plus CLI and bad-input tests.
 # Test data live under tests/ (reference/ has scipy-generated data and their generator).
 
-function(pw_test_exe name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE libpolywear ${MATH_LIBRARY})
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-                             ${PROJECT_SOURCE_DIR}/lib/core)
-  target_compile_definitions(${name} PRIVATE
-    PW_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    PW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    PW_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  add_test(NAME ${name} COMMAND ${name})
-endfunction()
+# Labels (ctest -L LABEL): `unit` the library test programs (seconds each; `ctest -L unit` is
+# the inner loop), `cli` the command-line, install and docs tests, `slow` anything over about
+# 10 s (the long cases of test_dynamics, the calibration twin, the sample-campaign
+# regeneration). scripts/test runs them all.
 
+# Every test program links the shared fixtures and the allocation-failure harness.
+set(PW_TEST_COMMON ${CMAKE_CURRENT_SOURCE_DIR}/common/pw_test_common.c)
+
+# pw_test(NAME DIR): the test program NAME from every .c file of tests/DIR (its suites and
+# main) plus tests/common, registered as the ctest test NAME with the label unit.
 function(pw_test name dir)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.c)
-  # Any other test_*.c of the folder is a program of its own (its own main), e.g.
-  # dynamics/test_track.c.
-  foreach(src ${srcs})
-    get_filename_component(stem ${src} NAME_WE)
-    if(stem MATCHES "^test_" AND NOT stem STREQUAL name)
-      list(REMOVE_ITEM srcs ${src})
-      pw_test_exe(${stem} ${src})
-    endif()
-  endforeach()
-  add_executable(${name} ${srcs})
+  add_executable(${name} ${srcs} ${PW_TEST_COMMON})
   target_link_libraries(${name} PRIVATE libpolywear ${MATH_LIBRARY})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-                             ${PROJECT_SOURCE_DIR}/lib/core)
+                             ${CMAKE_CURRENT_SOURCE_DIR}/common ${PROJECT_SOURCE_DIR}/lib/core)
   target_compile_definitions(${name} PRIVATE
     PW_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     PW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PW_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS unit)
 endfunction()
 
 pw_test(test_core core)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/io)
-  file(GLOB io_tests ${CMAKE_CURRENT_SOURCE_DIR}/io/*.c)
-  if(io_tests)
-    pw_test(test_io io)
-  endif()
-endif()
-file(GLOB signal_tests ${CMAKE_CURRENT_SOURCE_DIR}/signal/*.c)
-if(signal_tests)
-  pw_test(test_signal signal)
-endif()
-foreach(mod contact model dynamics dynamics_fast calib sweep)
-  file(GLOB mod_tests ${CMAKE_CURRENT_SOURCE_DIR}/${mod}/*.c)
-  if(mod_tests)
-    pw_test(test_${mod} ${mod})
-  endif()
-endforeach()
-file(GLOB plot_tests ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.c)
-if(plot_tests AND POLYWEAR_WITH_PLOTS)
+pw_test(test_io io)
+pw_test(test_signal signal)
+pw_test(test_contact contact)
+pw_test(test_model model)
+pw_test(test_dynamics dynamics)
+pw_test(test_calib calib)
+if(POLYWEAR_WITH_PLOTS)
   pw_test(test_plot plot)
 endif()
+# The long cases of the dynamics module (about 10 s): the same program, its --slow part.
+add_test(NAME test_dynamics_slow COMMAND test_dynamics --slow)
+set_tests_properties(test_dynamics_slow PROPERTIES LABELS slow)
 
 # Shell-driven tests of the command line (tests/cli/*.sh), each given the polywear binary.
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
@@ -63,7 +45,10 @@ foreach(script ${cli_tests})
   get_filename_component(stem ${script} NAME_WE)
   add_test(NAME cli_${stem} COMMAND sh ${script} $<TARGET_FILE:polywear>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli-work/${stem})
+  set_tests_properties(cli_${stem} PROPERTIES LABELS cli)
 endforeach()
+# The calibration twin recovers the synthetic campaign's parameters (about 20 s).
+set_tests_properties(cli_test_calib_synth PROPERTIES LABELS "cli;slow")
 
 # libFuzzer targets for the parsers (clang only): cmake -DCMAKE_C_COMPILER=clang -DPOLYWEAR_FUZZ=ON
 if(POLYWEAR_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
@@ -75,6 +60,7 @@ endif()
 if(NOT POLYWEAR_SANITIZE)
   add_test(NAME install_consumer COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh
            $<TARGET_FILE:polywear> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install-work)
+  set_tests_properties(install_consumer PROPERTIES LABELS cli)
 endif()
 
 # The committed sample campaign (data-samples/campaign/) must be exactly what
@@ -93,3 +79,4 @@ endif()
 # (scripts/gen-cli-doc).
 add_test(NAME docs_cli_current
          COMMAND sh -c "sh '${PROJECT_SOURCE_DIR}/scripts/gen-cli-doc' '$<TARGET_FILE:polywear>' '${CMAKE_CURRENT_BINARY_DIR}/cli.md' 2>/dev/null && diff -u '${PROJECT_SOURCE_DIR}/docs/cli.md' '${CMAKE_CURRENT_BINARY_DIR}/cli.md'")
+set_tests_properties(docs_cli_current PROPERTIES LABELS cli)

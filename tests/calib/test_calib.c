@@ -15,6 +15,7 @@
 #include "polywear/model.h"
 
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -666,28 +667,6 @@ static void test_write_refusals(pw_context *ctx)
 
 /* Fail the k-th allocation for every k through load, run, analysis and both writers: each
  * must fail cleanly with PW_ENOMEM (leaks show under ASan). */
-typedef struct {
-    long countdown;
-} fail_alloc;
-
-static void *fa_malloc(void *u, size_t n)
-{
-    fail_alloc *f = u;
-    return f->countdown-- == 0 ? NULL : malloc(n);
-}
-
-static void *fa_realloc(void *u, void *p, size_t n)
-{
-    fail_alloc *f = u;
-    return f->countdown-- == 0 ? NULL : realloc(p, n);
-}
-
-static void fa_free(void *u, void *p)
-{
-    (void)u;
-    free(p);
-}
-
 static void test_alloc_failures(void)
 {
     const char *text = "model: sdof.yaml\n"
@@ -698,9 +677,8 @@ static void test_alloc_failures(void)
     int ok_seen = 0, failures = 0;
     for (long k = 0; k < 5000 && !ok_seen; k++) {
         pw_context *ctx = pw_context_create();
-        fail_alloc fa = {k};
-        pw_allocator al = {fa_malloc, fa_realloc, fa_free, &fa};
-        pw_context_set_allocator(ctx, &al);
+        pw_test_alloc fa;
+        pw_test_alloc_use(ctx, &fa, k, 0);
         pw_calib *cal = NULL;
         pw_status st = pw_calib_load_string(ctx, "a.yaml", text, strlen(text), WORK_DIR, &cal);
         if (st == PW_OK) {
@@ -720,7 +698,7 @@ static void test_alloc_failures(void)
             fclose(f);
         }
         if (st == PW_OK) {
-            ok_seen = fa.countdown >= 0;
+            ok_seen = fa.failures == 0;
         } else {
             failures++;
             if (st != PW_ENOMEM) {
@@ -730,6 +708,7 @@ static void test_alloc_failures(void)
             }
         }
         pw_calib_destroy(cal);
+        PW_CHECK(fa.live == 0, "allocation %ld: %ld block(s) leaked", k, fa.live);
         pw_context_destroy(ctx);
     }
     PW_CHECK(ok_seen && failures > 20, "injection reached success after %d failures", failures);

@@ -5,7 +5,7 @@
 # Checks the CSV layout (header with units, one row per speed of LO:HI:STEP, %.10g numbers),
 # the speed grid and the excitation frequency 8 V / (pi D) (awk), bit-identical repeats, the
 # per-wheel polygon syntax, the sidecar, the plot and the error paths with their exit codes.
-# The physics (resonance speed, depth scaling) is tested in tests/sweep/test_sweep.c.
+# The physics (resonance speed, depth scaling) is tested in tests/dynamics/suite_sweep.c.
 set -u
 PW=$1
 SRC=$2

@@ -11,6 +11,7 @@
 #include "polywear/contact.h"
 #include "fastsim_scalar.h"
 #include "pw_check.h"
+#include "pw_test_common.h"
 #include "suite_fast.h"
 
 #include <math.h>
@@ -887,51 +888,13 @@ static void test_fastsim_paths(void)
 }
 
 /* Allocation failure injection: fail the n-th allocation. */
-typedef struct {
-    int countdown;
-    int live;
-} fail_alloc;
-
-static void *fa_malloc(void *user, size_t size)
-{
-    fail_alloc *fa = user;
-    if (fa->countdown-- == 0) {
-        return NULL;
-    }
-    void *p = malloc(size);
-    if (p) {
-        fa->live++;
-    }
-    return p;
-}
-static void *fa_realloc(void *user, void *ptr, size_t size)
-{
-    fail_alloc *fa = user;
-    if (fa->countdown-- == 0) {
-        return NULL;
-    }
-    if (!ptr) {
-        fa->live++;
-    }
-    return realloc(ptr, size);
-}
-static void fa_free(void *user, void *ptr)
-{
-    fail_alloc *fa = user;
-    if (ptr) {
-        fa->live--;
-    }
-    free(ptr);
-}
-
 static void test_fastsim_alloc_failure(void)
 {
     int failures_seen = 0;
     for (int n = 0; n < 10; n++) {
         pw_context *ctx = pw_context_create();
-        fail_alloc fa = {n, 0};
-        pw_allocator al = {fa_malloc, fa_realloc, fa_free, &fa};
-        pw_context_set_allocator(ctx, &al);
+        pw_test_alloc fa;
+        pw_test_alloc_use(ctx, &fa, n, 0);
         pw_fastsim_config cfg;
         pw_fastsim_config_init(&cfg);
         pw_fastsim *fs = NULL;
@@ -944,7 +907,7 @@ static void test_fastsim_alloc_failure(void)
             PW_CHECK(st == PW_OK, "create %d", (int)st);
         }
         pw_fastsim_destroy(fs);
-        PW_CHECK(fa.live == 0, "no leak after failure at allocation %d (%d live)", n, fa.live);
+        PW_CHECK(fa.live == 0, "no leak after failure at allocation %d (%ld live)", n, fa.live);
         pw_context_set_allocator(ctx, NULL);
         pw_context_destroy(ctx);
     }

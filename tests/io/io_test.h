@@ -1,12 +1,13 @@
 /*
- * io_test.h — helpers of the io test suites: scratch files, reading a whole run, a counting
- * allocator (leaks, peak bytes, failure at the k-th allocation).
+ * io_test.h — helpers of the io test suites: scratch files, reading a whole run (the counting
+ * allocator is the shared one of tests/common/pw_test_common.h).
  */
 #ifndef IO_TEST_H
 #define IO_TEST_H
 
 #define _POSIX_C_SOURCE 200809L
 #include "polywear/polywear.h"
+#include "pw_test_common.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -120,84 +121,6 @@ static inline pw_status io_plain(pw_context *ctx, const char *path, const char *
     cfg.csv_path = path;
     cfg.time_column = time_column;
     return pw_campaign_from_csv(ctx, &cfg, out);
-}
-
-/* Counting allocator: live allocations and bytes, peak bytes, fail at allocation number
- * fail_at (0-based; -1 never). A size header before each block keeps the byte count. */
-typedef struct {
-    long count;   /* allocations made (successful) */
-    long fail_at; /* fail this allocation index, -1 = never */
-    long live;
-    size_t bytes, peak;
-    int failed;
-} io_counter;
-
-static inline void *io_cmalloc(void *user, size_t size)
-{
-    io_counter *c = user;
-    if (c->fail_at >= 0 && c->count == c->fail_at) {
-        c->failed = 1;
-        c->count++;
-        return NULL;
-    }
-    c->count++;
-    size_t *p = malloc(size + sizeof(size_t) * 2);
-    if (!p) {
-        return NULL;
-    }
-    p[0] = size;
-    c->live++;
-    c->bytes += size;
-    if (c->bytes > c->peak) {
-        c->peak = c->bytes;
-    }
-    return p + 2;
-}
-
-static inline void io_cfree(void *user, void *ptr)
-{
-    io_counter *c = user;
-    if (!ptr) {
-        return;
-    }
-    size_t *p = (size_t *)ptr - 2;
-    c->live--;
-    c->bytes -= p[0];
-    free(p);
-}
-
-static inline void *io_crealloc(void *user, void *ptr, size_t size)
-{
-    io_counter *c = user;
-    if (!ptr) {
-        return io_cmalloc(user, size);
-    }
-    if (c->fail_at >= 0 && c->count == c->fail_at) {
-        c->failed = 1;
-        c->count++;
-        return NULL;
-    }
-    c->count++;
-    size_t *p = (size_t *)ptr - 2;
-    size_t old = p[0];
-    size_t *q = realloc(p, size + sizeof(size_t) * 2);
-    if (!q) {
-        return NULL;
-    }
-    q[0] = size;
-    c->bytes = c->bytes - old + size;
-    if (c->bytes > c->peak) {
-        c->peak = c->bytes;
-    }
-    return q + 2;
-}
-
-static inline void io_use_counter(pw_context *ctx, io_counter *c, long fail_at)
-{
-    memset(c, 0, sizeof *c);
-    c->fail_at = fail_at;
-    pw_allocator a = {io_cmalloc, io_crealloc, io_cfree, c};
-    pw_context_set_allocator(ctx, &a);
 }
 
 #endif

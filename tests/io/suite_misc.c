@@ -175,11 +175,11 @@ static void test_alloc_failures(void)
                       "runs:\n  - name: a\n    file: alloc-run.csv\n    zone: \"x\"\n  - name: b\n"
                       "    file: alloc-run.csv\n    speed_file: alloc-speed.csv\n");
     pw_context *ctx = pw_context_create();
-    io_counter cnt;
+    pw_test_alloc cnt;
     long k;
     int bad = 0;
     for (k = 0; k < 10000; k++) {
-        io_use_counter(ctx, &cnt, k);
+        pw_test_alloc_use(ctx, &cnt, k, 0);
         pw_campaign *c = NULL;
         pw_status st = pw_campaign_load(ctx, yaml, &c);
         pw_campaign_destroy(c);
@@ -192,15 +192,14 @@ static void test_alloc_failures(void)
     PW_CHECK(cnt.live == 0, "leak after success: %ld", cnt.live);
 
     for (size_t run = 0; run < 2; run++) {
-        io_use_counter(ctx, &cnt, -1);
+        pw_test_alloc_use(ctx, &cnt, -1, 0);
         pw_campaign *c = NULL;
         PW_CHECK(pw_campaign_load(ctx, yaml, &c) == PW_OK, "%s", pw_context_message(ctx));
         long base_live = cnt.live;
         bad = 0;
         size_t ref_frames = 0;
         for (k = 0; k < 10000; k++) {
-            cnt.fail_at = cnt.count + k;
-            cnt.failed = 0;
+            pw_test_alloc_arm(&cnt, k);
             pw_run_reader *rd = NULL;
             pw_status st = pw_run_reader_open(ctx, c, run, NULL, 0, NULL, &rd);
             size_t frames = 0;
@@ -212,7 +211,7 @@ static void test_alloc_failures(void)
                 }
             }
             pw_run_reader_destroy(rd);
-            if (!cnt.failed) {
+            if (cnt.failures == 0) {
                 PW_CHECK(st == PW_OK, "no injected failure but %s", pw_status_str(st));
                 ref_frames = frames;
                 break;
@@ -227,7 +226,7 @@ static void test_alloc_failures(void)
     /* Plain CSV description and small tables. */
     bad = 0;
     for (k = 0; k < 10000; k++) {
-        io_use_counter(ctx, &cnt, k);
+        pw_test_alloc_use(ctx, &cnt, k, 0);
         pw_campaign *c = NULL;
         pw_status st = io_plain(ctx, io_path("alloc-run.csv"), "time_s", &c);
         pw_campaign_destroy(c);
@@ -239,7 +238,7 @@ static void test_alloc_failures(void)
     PW_CHECK(bad == 0 && k > 3 && k < 10000, "from_csv: %d bad of %ld", bad, k);
     bad = 0;
     for (k = 0; k < 10000; k++) {
-        io_use_counter(ctx, &cnt, k);
+        pw_test_alloc_use(ctx, &cnt, k, 0);
         pw_table *t = NULL;
         pw_status st = pw_table_load(ctx, io_path("alloc-speed.csv"), &t);
         pw_table_destroy(t);
@@ -269,8 +268,8 @@ static void test_memory_flat(void)
         }
         fclose(f);
         pw_context *ctx = pw_context_create();
-        io_counter cnt;
-        io_use_counter(ctx, &cnt, -1);
+        pw_test_alloc cnt;
+        pw_test_alloc_use(ctx, &cnt, -1, 0);
         pw_campaign *c = NULL;
         pw_run_reader_config cfg;
         pw_run_reader_config_init(&cfg);

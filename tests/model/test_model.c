@@ -9,6 +9,7 @@
 #include "polywear/model.h"
 
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include <complex.h>
 #include <math.h>
@@ -796,28 +797,6 @@ static void test_errors(pw_context *ctx)
 
 /* Allocation-failure injection: fail the k-th allocation for every k; each must fail
  * cleanly with PW_ENOMEM (leaks show under ASan). */
-typedef struct {
-    long countdown;
-} fail_alloc;
-
-static void *fa_malloc(void *u, size_t n)
-{
-    fail_alloc *f = u;
-    return f->countdown-- == 0 ? NULL : malloc(n);
-}
-
-static void *fa_realloc(void *u, void *p, size_t n)
-{
-    fail_alloc *f = u;
-    return f->countdown-- == 0 ? NULL : realloc(p, n);
-}
-
-static void fa_free(void *u, void *p)
-{
-    (void)u;
-    free(p);
-}
-
 static void test_alloc_failures(void)
 {
     /* With a lumped track section: its parameter block and registry entries fail too. */
@@ -832,9 +811,8 @@ static void test_alloc_failures(void)
     int ok_seen = 0, failures = 0;
     for (long k = 0; k < 2000 && !ok_seen; k++) {
         pw_context *ctx = pw_context_create();
-        fail_alloc fa = {k};
-        pw_allocator al = {fa_malloc, fa_realloc, fa_free, &fa};
-        pw_context_set_allocator(ctx, &al);
+        pw_test_alloc fa;
+        pw_test_alloc_use(ctx, &fa, k, 0);
         pw_model *m = NULL;
         pw_status st = pw_model_load_string(ctx, "a.yaml", text, strlen(text), &m);
         pw_modal *md = NULL;
@@ -846,7 +824,7 @@ static void test_alloc_failures(void)
         }
         if (st == PW_OK) {
             st = pw_modal_execute(md, m);
-            ok_seen = st == PW_OK && fa.countdown >= 0;
+            ok_seen = st == PW_OK && fa.failures == 0;
         }
         if (st != PW_OK) {
             failures++;
@@ -858,6 +836,7 @@ static void test_alloc_failures(void)
         }
         pw_modal_destroy(md);
         pw_model_destroy(m);
+        PW_CHECK(fa.live == 0, "allocation %ld: %ld block(s) leaked", k, fa.live);
         pw_context_destroy(ctx);
     }
     PW_CHECK(ok_seen && failures > 20, "injection reached success after %d failures", failures);

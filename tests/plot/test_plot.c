@@ -10,6 +10,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include "polywear/plot.h"
 
@@ -496,50 +497,6 @@ static void test_many(pw_context *ctx)
 }
 
 /* Allocation failures: every failing allocation point gives PW_ENOMEM and frees everything. */
-typedef struct {
-    long budget; /* allocations still allowed; < 0 = unlimited */
-    long live;
-} alloc_counter;
-
-static void *t_malloc(void *u, size_t n)
-{
-    alloc_counter *c = u;
-    if (c->budget == 0) {
-        return NULL;
-    }
-    if (c->budget > 0) {
-        c->budget--;
-    }
-    void *p = malloc(n);
-    if (p) {
-        c->live++;
-    }
-    return p;
-}
-static void *t_realloc(void *u, void *ptr, size_t n)
-{
-    alloc_counter *c = u;
-    if (c->budget == 0) {
-        return NULL;
-    }
-    if (c->budget > 0) {
-        c->budget--;
-    }
-    void *p = realloc(ptr, n);
-    if (p && !ptr) {
-        c->live++;
-    }
-    return p;
-}
-static void t_free(void *u, void *p)
-{
-    alloc_counter *c = u;
-    if (p) {
-        c->live--;
-    }
-    free(p);
-}
-
 static void test_alloc_failures(void)
 {
     char path[1200];
@@ -547,9 +504,8 @@ static void test_alloc_failures(void)
     int saw_ok = 0, bad = 0;
     for (long budget = 0; budget < 200 && !saw_ok; budget++) {
         pw_context *ctx = pw_context_create();
-        alloc_counter c = {budget, 0};
-        pw_allocator a = {t_malloc, t_realloc, t_free, &c};
-        pw_context_set_allocator(ctx, &a);
+        pw_test_alloc c;
+        pw_test_alloc_use(ctx, &c, budget, 1);
         pw_status st = simple_figure(ctx, path, 300, 200);
         if (st == PW_OK) {
             saw_ok = 1;

@@ -5,6 +5,7 @@
  * mode stays at 41.7 Hz in every speed bin. At constant speed the map equals the Welch PSD.
  */
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include "polywear/signal.h"
 
@@ -378,55 +379,27 @@ static void test_chunking(void)
 
 /* Allocation-failure injection through the context allocator: every failing allocation of
  * create returns PW_ENOMEM and leaks nothing. */
-typedef struct {
-    int countdown, live;
-} alloc_state;
-static void *fail_malloc(void *user, size_t size)
-{
-    alloc_state *a = user;
-    if (a->countdown-- == 0) {
-        return NULL;
-    }
-    a->live++;
-    return malloc(size);
-}
-static void *fail_realloc(void *user, void *p, size_t size)
-{
-    (void)user;
-    return realloc(p, size);
-}
-static void fail_free(void *user, void *p)
-{
-    alloc_state *a = user;
-    if (p) {
-        a->live--;
-    }
-    free(p);
-}
-
 static void test_alloc_failure(void)
 {
     int fails_c = 0, fails_o = 0;
     for (int k = 0; k < 12; k++) {
-        alloc_state a = {k, 0};
-        pw_allocator al = {fail_malloc, fail_realloc, fail_free, &a};
         pw_context *ctx = pw_context_create();
-        pw_context_set_allocator(ctx, &al);
+        pw_test_alloc a;
+        pw_test_alloc_use(ctx, &a, k, 0);
         pw_campbell_config cc;
         pw_campbell_config_init(&cc);
         pw_campbell *c = NULL;
         pw_status st = pw_campbell_create(ctx, &cc, 500.0, &c);
         if (st == PW_ENOMEM) {
             fails_c++;
-            PW_CHECK(!c && a.live == 0, "campbell: allocation %d failed, %d blocks leaked", k,
+            PW_CHECK(!c && a.live == 0, "campbell: allocation %d failed, %ld blocks leaked", k,
                      a.live);
         } else {
             PW_CHECK(st == PW_OK, "campbell create");
             pw_campbell_destroy(c);
-            PW_CHECK(a.live == 0, "campbell destroy frees all: %d", a.live);
+            PW_CHECK(a.live == 0, "campbell destroy frees all: %ld", a.live);
         }
-        a.countdown = k;
-        a.live = 0;
+        pw_test_alloc_init(&a, k, 0);
         pw_order_config oc;
         pw_order_config_init(&oc);
         oc.wheel_diameter_m = 0.73;
@@ -434,12 +407,12 @@ static void test_alloc_failure(void)
         st = pw_order_spectrum_create(ctx, &oc, 500.0, &o);
         if (st == PW_ENOMEM) {
             fails_o++;
-            PW_CHECK(!o && a.live == 0, "orders: allocation %d failed, %d blocks leaked", k,
+            PW_CHECK(!o && a.live == 0, "orders: allocation %d failed, %ld blocks leaked", k,
                      a.live);
         } else {
             PW_CHECK(st == PW_OK, "order create");
             pw_order_spectrum_destroy(o);
-            PW_CHECK(a.live == 0, "order destroy frees all: %d", a.live);
+            PW_CHECK(a.live == 0, "order destroy frees all: %ld", a.live);
         }
         pw_context_set_allocator(ctx, NULL);
         pw_context_destroy(ctx);

@@ -5,6 +5,7 @@
  * analog tolerance bands, continuous comfort and N_MV by hand on synthetic signals, errors.
  */
 #include "pw_check.h"
+#include "pw_test_common.h"
 #include "polywear/signal.h"
 
 #include <math.h>
@@ -351,25 +352,6 @@ static void check_errors(pw_context *ctx)
     pw_comfort_destroy(NULL);
 }
 
-typedef struct {
-    long fail_at, count;
-} fail_alloc;
-static void *fa_malloc(void *user, size_t size)
-{
-    fail_alloc *f = user;
-    return f->count++ == f->fail_at ? NULL : malloc(size);
-}
-static void *fa_realloc(void *user, void *ptr, size_t size)
-{
-    fail_alloc *f = user;
-    return f->count++ == f->fail_at ? NULL : realloc(ptr, size);
-}
-static void fa_free(void *user, void *ptr)
-{
-    (void)user;
-    free(ptr);
-}
-
 /* The n-th allocation of pw_comfort_create fails: PW_ENOMEM, nothing leaked (ASan build). */
 static void check_alloc_failures(void)
 {
@@ -377,9 +359,8 @@ static void check_alloc_failures(void)
     int failures = 0, succeeded = 0;
     for (long k = 0; k < 64 && !succeeded; k++) {
         pw_context *ctx = pw_context_create();
-        fail_alloc fa = {k, 0};
-        pw_allocator al = {fa_malloc, fa_realloc, fa_free, &fa};
-        pw_context_set_allocator(ctx, &al);
+        pw_test_alloc fa;
+        pw_test_alloc_use(ctx, &fa, k, 0);
         pw_comfort *cm = NULL;
         pw_status st = pw_comfort_create(ctx, NULL, 500.0, 3, axes, NULL, NULL, NULL, &cm);
         if (st == PW_OK) {
@@ -419,8 +400,7 @@ static void check_offset_no_transient(pw_context *ctx)
     double bare[1] = {NAN}, offset[1] = {NAN};
     pw_comfort *a = NULL, *b = NULL;
     PW_CHECK(pw_comfort_create(ctx, NULL, fs, 1, &axis, first_block, NULL, bare, &a) == PW_OK &&
-                 pw_comfort_create(ctx, NULL, fs, 1, &axis, first_block, NULL, offset, &b) ==
-                     PW_OK,
+                 pw_comfort_create(ctx, NULL, fs, 1, &axis, first_block, NULL, offset, &b) == PW_OK,
              "create: %s", pw_context_message(ctx));
     if (a && b) {
         PW_CHECK(pw_comfort_push(a, x, NULL, NULL, n) == PW_OK, "push bare");

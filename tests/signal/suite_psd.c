@@ -6,6 +6,7 @@
  * identical segments, and the error paths.
  */
 #include "pw_check.h"
+#include "pw_test_common.h"
 #include "polywear/signal.h"
 
 #include <math.h>
@@ -586,40 +587,6 @@ static void test_errors(pw_context *ctx)
 
 /* Allocation-failure injection: the k-th allocation fails for k = 0, 1, ... until create
  * succeeds; every failure must report PW_ENOMEM and leave nothing allocated. */
-typedef struct {
-    long fail_at; /* allocation index that fails, -1 = none */
-    long count;
-    long live;
-} alloc_probe;
-static void *probe_malloc(void *user, size_t size)
-{
-    alloc_probe *a = user;
-    if (a->count++ == a->fail_at) {
-        return NULL;
-    }
-    a->live++;
-    return malloc(size);
-}
-static void *probe_realloc(void *user, void *ptr, size_t size)
-{
-    alloc_probe *a = user;
-    if (a->count++ == a->fail_at) {
-        return NULL;
-    }
-    if (!ptr) {
-        a->live++;
-    }
-    return realloc(ptr, size);
-}
-static void probe_free(void *user, void *ptr)
-{
-    alloc_probe *a = user;
-    if (ptr) {
-        a->live--;
-    }
-    free(ptr);
-}
-
 static void test_alloc_failures(void)
 {
     double x[3000], p[129];
@@ -627,9 +594,8 @@ static void test_alloc_failures(void)
     int succeeded = 0;
     for (long k = 0; k < 64 && !succeeded; k++) {
         pw_context *ctx = pw_context_create();
-        alloc_probe probe = {k, 0, 0};
-        pw_allocator al = {probe_malloc, probe_realloc, probe_free, &probe};
-        pw_context_set_allocator(ctx, &al);
+        pw_test_alloc probe;
+        pw_test_alloc_use(ctx, &probe, k, 0);
         pw_psd_config cfg;
         pw_psd_config_init(&cfg);
         cfg.average = PW_AVERAGE_MEDIAN; /* exercises the growth in push too */

@@ -6,6 +6,7 @@
  * flag the speed where 8 V / (pi D) = 20.9 Hz and report order 8.
  */
 #include "pw_check.h"
+#include "pw_test_common.h"
 #include "polywear/signal.h"
 
 #include <math.h>
@@ -233,25 +234,6 @@ static void check_twin(pw_context *ctx)
     free(freq);
 }
 
-typedef struct {
-    long fail_at, count;
-} fail_alloc;
-static void *fa_malloc(void *user, size_t size)
-{
-    fail_alloc *f = user;
-    return f->count++ == f->fail_at ? NULL : malloc(size);
-}
-static void *fa_realloc(void *user, void *ptr, size_t size)
-{
-    fail_alloc *f = user;
-    return f->count++ == f->fail_at ? NULL : realloc(ptr, size);
-}
-static void fa_free(void *user, void *ptr)
-{
-    (void)user;
-    free(ptr);
-}
-
 static void check_alloc_failures(void)
 {
     double freq[NF];
@@ -261,9 +243,8 @@ static void check_alloc_failures(void)
     int failures = 0, succeeded = 0;
     for (long k = 0; k < 64 && !succeeded; k++) {
         pw_context *ctx = pw_context_create();
-        fail_alloc fa = {k, 0};
-        pw_allocator al = {fa_malloc, fa_realloc, fa_free, &fa};
-        pw_context_set_allocator(ctx, &al);
+        pw_test_alloc fa;
+        pw_test_alloc_use(ctx, &fa, k, 0);
         pw_ride_bins *rb = NULL;
         pw_status st = pw_ride_bins_create(ctx, NULL, 2, NF, freq, 0.5, 30.0, &rb);
         if (st == PW_OK) {

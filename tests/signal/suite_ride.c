@@ -5,6 +5,7 @@
  * known PSD against the numerically integrated formula, error paths.
  */
 #include "pw_check.h"
+#include "pw_test_common.h"
 #include "polywear/signal.h"
 
 #include <math.h>
@@ -411,34 +412,14 @@ static void check_errors(pw_context *ctx)
 }
 
 /* Allocation-failure injection: the n-th allocation fails. */
-typedef struct {
-    long fail_at, count;
-} fail_alloc;
-static void *fa_malloc(void *user, size_t size)
-{
-    fail_alloc *f = user;
-    return f->count++ == f->fail_at ? NULL : malloc(size);
-}
-static void *fa_realloc(void *user, void *ptr, size_t size)
-{
-    fail_alloc *f = user;
-    return f->count++ == f->fail_at ? NULL : realloc(ptr, size);
-}
-static void fa_free(void *user, void *ptr)
-{
-    (void)user;
-    free(ptr);
-}
-
 static void check_alloc_failures(void)
 {
     pw_ride_direction dirs[2] = {PW_RIDE_VERTICAL, PW_RIDE_LATERAL};
     int failures = 0, succeeded = 0;
     for (long k = 0; k < 64 && !succeeded; k++) {
         pw_context *ctx = pw_context_create();
-        fail_alloc fa = {k, 0};
-        pw_allocator al = {fa_malloc, fa_realloc, fa_free, &fa};
-        pw_context_set_allocator(ctx, &al);
+        pw_test_alloc fa;
+        pw_test_alloc_use(ctx, &fa, k, 0);
         pw_sperling *sp = NULL;
         pw_status st = pw_sperling_create(ctx, NULL, 100.0, 2, dirs, collect_cb, NULL, &sp);
         if (st == PW_OK) {

@@ -5,6 +5,7 @@
  * non-uniform profiles, error locations and allocation-failure injection.
  */
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include "polywear/signal.h"
 
@@ -351,40 +352,13 @@ static void test_errors(void)
 
 /* Allocation-failure injection: failing the k-th allocation of create must return
  * PW_ENOMEM and free everything already allocated. */
-typedef struct {
-    int countdown, live;
-} alloc_state;
-static void *fail_malloc(void *user, size_t size)
-{
-    alloc_state *a = user;
-    if (a->countdown-- == 0) {
-        return NULL;
-    }
-    a->live++;
-    return malloc(size);
-}
-static void *fail_realloc(void *user, void *p, size_t size)
-{
-    (void)user;
-    return realloc(p, size);
-}
-static void fail_free(void *user, void *p)
-{
-    alloc_state *a = user;
-    if (p) {
-        a->live--;
-    }
-    free(p);
-}
-
 static void test_alloc_failure(void)
 {
     int failures = 0;
     for (int k = 0; k < 8; k++) {
-        alloc_state a = {k, 0};
-        pw_allocator al = {fail_malloc, fail_realloc, fail_free, &a};
         pw_context *ctx = pw_context_create();
-        pw_context_set_allocator(ctx, &al);
+        pw_test_alloc a;
+        pw_test_alloc_use(ctx, &a, k, 0);
         pw_roughness_config cfg;
         pw_roughness_config_init(&cfg);
         cfg.wheel_diameter_m = 0.73;
@@ -392,13 +366,13 @@ static void test_alloc_failure(void)
         pw_status st = pw_roughness_create(ctx, &cfg, 360, &rg);
         if (st == PW_ENOMEM) {
             failures++;
-            PW_CHECK(rg == NULL && a.live == 0, "allocation %d failed: %d blocks leaked", k,
+            PW_CHECK(rg == NULL && a.live == 0, "allocation %d failed: %ld blocks leaked", k,
                      a.live);
             PW_CHECK(pw_context_status(ctx) == PW_ENOMEM, "ENOMEM recorded");
         } else {
             PW_CHECK(st == PW_OK, "create with countdown %d", k);
             pw_roughness_destroy(rg);
-            PW_CHECK(a.live == 0, "no leak after destroy: %d", a.live);
+            PW_CHECK(a.live == 0, "no leak after destroy: %ld", a.live);
         }
         pw_context_set_allocator(ctx, NULL);
         pw_context_destroy(ctx);

@@ -1,5 +1,5 @@
 /*
- * test_dynamics_fast.c — tests of the dense output that lib/dynamics/sim.c evaluates itself
+ * suite_dense.c — tests of the dense output that lib/dynamics/sim.c evaluates itself
  * for ARKODE with erk_order 5 (ERKStep's degree-4 Hermite interpolant with its f_a computed
  * once per step and f_new taken from the step's last right-hand side), through the public API.
  *
@@ -26,14 +26,16 @@
 #include "polywear/dynamics.h"
 #include "polywear/model.h"
 
+#include "dynamics_test.h"
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define MODEL_PATH  PW_SOURCE_DIR "/data-samples/models/metro-lim.yaml"
+#define MODEL_PATH  PW_TEST_METRO_LIM
 #define MAX_SAMPLES 2048
 #define MAX_DOF     256
 
@@ -386,7 +388,7 @@ static void test_preset_wear(pw_context *ctx, const pw_model *m)
     free(ref);
 }
 
-int main(void)
+int suite_dense(void)
 {
     pw_context *ctx = pw_context_create();
     pw_model *m = NULL;
@@ -402,5 +404,5 @@ int main(void)
     test_preset_wear(ctx, m);
     pw_model_destroy(m);
     pw_context_destroy(ctx);
-    return pw_check_summary("test_dynamics_fast");
+    return pw_check_summary("dynamics dense output");
 }

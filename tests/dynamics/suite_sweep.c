@@ -1,5 +1,5 @@
 /*
- * test_sweep.c — tests of the speed sweep (pw_sweep_*, lib/dynamics/sweep.c) through the
+ * suite_sweep.c — tests of the speed sweep (pw_sweep_*, lib/dynamics/sweep.c) through the
  * public API on the default metro model:
  *  - the motor-bounce resonance: with an 8th-order wheel the motor acceleration, its Sperling
  *    index and the frictional power added by the polygon peak within one sweep step of the
@@ -16,7 +16,9 @@
 #include "polywear/model.h"
 #include "polywear/signal.h"
 
+#include "dynamics_test.h"
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -24,26 +26,7 @@
 #include <string.h>
 
 #define PI         3.14159265358979323846
-#define MODEL_PATH PW_SOURCE_DIR "/data-samples/models/metro-lim.yaml"
-
-static pw_model *load_model(pw_context *ctx)
-{
-    pw_model *m = NULL;
-    if (pw_model_load(ctx, MODEL_PATH, &m) != PW_OK) {
-        char buf[1024];
-        pw_context_format_error(ctx, buf, sizeof buf);
-        fprintf(stderr, "load failed: %s\n", buf);
-        return NULL;
-    }
-    return m;
-}
-
-static void report(pw_context *ctx, const char *what)
-{
-    char buf[1024];
-    pw_context_format_error(ctx, buf, sizeof buf);
-    fprintf(stderr, "%s: %s\n", what, buf);
-}
+#define MODEL_PATH PW_TEST_METRO_LIM
 
 static size_t sensor_index(const pw_model *m, const char *name)
 {
@@ -90,7 +73,7 @@ static size_t argmax(const double *x, size_t n)
 static void test_resonance(void)
 {
     pw_context *ctx = pw_context_create();
-    pw_model *m = load_model(ctx);
+    pw_model *m = pw_test_load_model(ctx, NULL);
     if (!m) {
         PW_CHECK(0, "model");
         pw_context_destroy(ctx);
@@ -121,7 +104,7 @@ static void test_resonance(void)
     pw_sweep *s = NULL, *s0 = NULL;
     if (pw_sweep_create(ctx, m, &c, &s) != PW_OK || pw_sweep_run(s, NULL, NULL) != PW_OK ||
         pw_sweep_create(ctx, m, &c0, &s0) != PW_OK || pw_sweep_run(s0, NULL, NULL) != PW_OK) {
-        report(ctx, "resonance sweep");
+        pw_test_report(ctx, "resonance sweep");
         PW_CHECK(0, "sweep");
         pw_sweep_destroy(s);
         pw_sweep_destroy(s0);
@@ -218,7 +201,7 @@ static void test_resonance(void)
 static void test_depth_scaling(void)
 {
     pw_context *ctx = pw_context_create();
-    pw_model *m = load_model(ctx);
+    pw_model *m = pw_test_load_model(ctx, NULL);
     if (!m) {
         PW_CHECK(0, "model");
         pw_context_destroy(ctx);
@@ -240,7 +223,7 @@ static void test_depth_scaling(void)
             pw_sweep_point pt;
             if (pw_sweep_create(ctx, m, &c, &s) != PW_OK || pw_sweep_run(s, NULL, NULL) != PW_OK ||
                 pw_sweep_result(s, 0, &pt) != PW_OK) {
-                report(ctx, "depth sweep");
+                pw_test_report(ctx, "depth sweep");
                 ok = 0;
             } else {
                 P[k] = Px[k] = 0.0;
@@ -293,7 +276,7 @@ static pw_status on_point(void *user, const pw_sweep_point *pt)
 static void test_repeat_and_wheels(void)
 {
     pw_context *ctx = pw_context_create();
-    pw_model *m = load_model(ctx);
+    pw_model *m = pw_test_load_model(ctx, NULL);
     if (!m) {
         PW_CHECK(0, "model");
         pw_context_destroy(ctx);
@@ -310,7 +293,7 @@ static void test_repeat_and_wheels(void)
     pw_sweep *a = NULL, *b = NULL;
     progress_state ps = {0, 0, 1};
     if (pw_sweep_create(ctx, m, &c, &a) != PW_OK || pw_sweep_create(ctx, m, &c, &b) != PW_OK) {
-        report(ctx, "create");
+        pw_test_report(ctx, "create");
         PW_CHECK(0, "create");
         goto done;
     }
@@ -380,7 +363,7 @@ static void expect_einval(pw_context *ctx, pw_model *m, const pw_sweep_config *c
 static void test_errors(void)
 {
     pw_context *ctx = pw_context_create();
-    pw_model *m = load_model(ctx);
+    pw_model *m = pw_test_load_model(ctx, NULL);
     if (!m) {
         PW_CHECK(0, "model");
         pw_context_destroy(ctx);
@@ -431,7 +414,7 @@ static void test_errors(void)
         PW_CHECK(pw_sweep_run_speed(s, 1) == PW_EINVAL, "run out of range");
         pw_sweep_destroy(s);
     } else {
-        report(ctx, "create");
+        pw_test_report(ctx, "create");
         PW_CHECK(0, "valid config");
     }
     pw_sweep_destroy(NULL);
@@ -442,35 +425,12 @@ static void test_errors(void)
 /* Allocation-failure injection: a counting allocator fails call number `fail_at`;
  * pw_sweep_create must return PW_ENOMEM with *out = NULL and free what it made (the
  * sanitizer build checks the freeing). */
-typedef struct {
-    long calls, fail_at;
-} alloc_state;
-
-static void *t_malloc(void *user, size_t size)
-{
-    alloc_state *a = user;
-    return a->fail_at >= 0 && a->calls++ == a->fail_at ? NULL : malloc(size);
-}
-
-static void *t_realloc(void *user, void *ptr, size_t size)
-{
-    alloc_state *a = user;
-    return a->fail_at >= 0 && a->calls++ == a->fail_at ? NULL : realloc(ptr, size);
-}
-
-static void t_free(void *user, void *ptr)
-{
-    (void)user;
-    free(ptr);
-}
-
 static void test_alloc_failure(void)
 {
     pw_context *ctx = pw_context_create();
-    alloc_state as = {0, -1};
-    pw_allocator al = {t_malloc, t_realloc, t_free, &as};
-    pw_context_set_allocator(ctx, &al);
-    pw_model *m = load_model(ctx);
+    pw_test_alloc as;
+    pw_test_alloc_use(ctx, &as, -1, 0);
+    pw_model *m = pw_test_load_model(ctx, NULL);
     if (!m) {
         PW_CHECK(0, "model");
         pw_context_destroy(ctx);
@@ -483,8 +443,8 @@ static void test_alloc_failure(void)
     int ok = 0;
     long k;
     for (k = 0; k < 2000 && !ok; k++) {
-        as.calls = 0;
-        as.fail_at = k;
+        long live0 = as.live;
+        pw_test_alloc_arm(&as, k);
         pw_sweep *s = NULL;
         pw_status st = pw_sweep_create(ctx, m, &c, &s);
         if (st == PW_OK) {
@@ -493,19 +453,25 @@ static void test_alloc_failure(void)
         } else {
             PW_CHECK(st == PW_ENOMEM && s == NULL, "failure %ld: status %d", k, (int)st);
         }
+        PW_CHECK(as.live == live0, "failure %ld: %ld block(s) leaked", k, as.live - live0);
     }
-    as.fail_at = -1;
+    pw_test_alloc_arm(&as, -1);
     PW_CHECK(ok && k > 20, "create succeeds once the allocations do (after %ld)", k);
     pw_model_destroy(m);
+    PW_CHECK(as.live == 0, "%ld block(s) left after destroy", as.live);
     pw_context_destroy(ctx);
 }
 
-int main(void)
+/* The sweep suite; `slow` runs the depth scaling and the resonance (seconds of CPU each). */
+int suite_sweep(int slow)
 {
-    test_errors();
-    test_alloc_failure();
-    test_repeat_and_wheels();
-    test_depth_scaling();
-    test_resonance();
-    return pw_check_summary("test_sweep");
+    if (!slow) {
+        test_errors();
+        test_alloc_failure();
+        test_repeat_and_wheels();
+    } else {
+        test_depth_scaling();
+        test_resonance();
+    }
+    return pw_check_summary(slow ? "dynamics sweep (slow)" : "dynamics sweep");
 }

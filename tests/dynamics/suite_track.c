@@ -1,5 +1,5 @@
 /*
- * test_track.c — track irregularity (lib/dynamics/track.c) and the real inverse FFT
+ * suite_track.c — track irregularity (lib/dynamics/track.c) and the real inverse FFT
  * (lib/signal/irfft.c) through the public API:
  *   - pw_irfft against a direct cosine sum (1e-12 of the amplitude sum), odd and even n;
  *   - the spectra against the German formulas typed in here (Zhai 2020), the alignment
@@ -19,7 +19,9 @@
 #include "polywear/model.h"
 #include "polywear/signal.h"
 
+#include "dynamics_test.h"
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -27,7 +29,7 @@
 #include <string.h>
 
 #define PI         3.14159265358979323846
-#define MODEL_PATH PW_SOURCE_DIR "/data-samples/models/metro-lim.yaml"
+#define MODEL_PATH PW_TEST_METRO_LIM
 
 /* The German spectra, typed from the source (Zhai, Vehicle-Track Coupled Dynamics, 2020). */
 static double s_vert(double av, double om)
@@ -78,13 +80,6 @@ static void ref_vertical(double av, double length, double lambda_min, double lam
             z[j] += amp * cos(2.0 * PI * (double)kj / (double)n + phase);
         }
     }
-}
-
-static void report(pw_context *ctx, const char *what)
-{
-    char buf[1024];
-    pw_context_format_error(ctx, buf, sizeof buf);
-    fprintf(stderr, "%s: %s\n", what, buf);
 }
 
 /* ---- inverse FFT ---------------------------------------------------------------------------- */
@@ -400,16 +395,6 @@ static void test_names(pw_context *ctx)
 
 /* ---- in the simulation ---------------------------------------------------------------------- */
 
-static pw_model *load_model(pw_context *ctx)
-{
-    pw_model *m = NULL;
-    if (pw_model_load(ctx, MODEL_PATH, &m) != PW_OK) {
-        report(ctx, "load");
-        return NULL;
-    }
-    return m;
-}
-
 typedef struct {
     size_t cap, n, n_dof;
     double *t, *z0, *z1, *y0, *y1, *q;
@@ -459,12 +444,12 @@ static int run(pw_context *ctx, pw_model *m, pw_sim_config *cfg, double T, rec *
     cfg->user = r;
     pw_sim *sim = NULL;
     if (pw_sim_create(ctx, m, cfg, &sim) != PW_OK) {
-        report(ctx, "create");
+        pw_test_report(ctx, "create");
         return 0;
     }
     pw_status st = pw_sim_advance(sim, T);
     if (st != PW_OK) {
-        report(ctx, "advance");
+        pw_test_report(ctx, "advance");
     }
     pw_sim_destroy(sim);
     return st == PW_OK;
@@ -498,7 +483,7 @@ static double variance(const double *x, size_t n)
  * between grid points, so 2e-3 as in test_dynamics.c). */
 static void test_sim_rails(pw_context *ctx)
 {
-    pw_model *m = load_model(ctx);
+    pw_model *m = pw_test_load_model(ctx, NULL);
     if (!m) {
         PW_CHECK(0, "model");
         return;
@@ -581,7 +566,7 @@ static void test_sim_rails(pw_context *ctx)
  * harmonic on the vertical level instead) no lateral coordinate moves. */
 static void test_sim_follow(pw_context *ctx)
 {
-    pw_model *m = load_model(ctx);
+    pw_model *m = pw_test_load_model(ctx, NULL);
     if (!m) {
         PW_CHECK(0, "model");
         return;
@@ -664,14 +649,13 @@ static void test_sim_follow(pw_context *ctx)
     pw_model_destroy(m);
 }
 
-int main(void)
+int suite_track(void)
 {
     pw_context *ctx = pw_context_create();
     if (!ctx) {
         fprintf(stderr, "context\n");
         return 1;
     }
-    (void)report;
     test_irfft(ctx);
     test_spectra(ctx);
     test_realisations(ctx);
@@ -679,5 +663,5 @@ int main(void)
     test_sim_rails(ctx);
     test_sim_follow(ctx);
     pw_context_destroy(ctx);
-    return pw_check_summary("test_track");
+    return pw_check_summary("dynamics track");
 }

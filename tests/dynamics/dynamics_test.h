@@ -1,0 +1,14 @@
+/*
+ * dynamics_test.h — the suites of test_dynamics (tests/dynamics/test_dynamics.c runs them).
+ * Each suite counts its checks in its own translation unit (pw_check.h) and returns
+ * pw_check_summary's verdict: 0 when every check held.
+ */
+#ifndef DYNAMICS_TEST_H
+#define DYNAMICS_TEST_H
+
+int suite_sim(int slow);   /* the short-term simulation, lib/dynamics/sim.c, profile.c, synth.c */
+int suite_track(void);     /* track irregularity, lib/dynamics/track.c */
+int suite_dense(void);     /* the dense output of ARKODE order 5, per-state tolerances */
+int suite_sweep(int slow); /* the speed sweep, lib/dynamics/sweep.c */
+
+#endif
