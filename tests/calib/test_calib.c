@@ -173,6 +173,95 @@ static void test_sdof(pw_context *ctx)
     pw_calib_destroy(cal);
 }
 
+/* ---- The objective by hand (docs/calibration.md "Objective") ------------------------------ */
+
+/* J = sum_t w_t (r_t^2 + d q_t^2) / sum_t w_t, r_t = (f_t - f*_t)/f*_t, q_t = (zeta_t -
+ * zeta*_t)/zeta*_t, evaluated here from the closed-form 1-DOF frequencies f = sqrt(k/m)/2pi and
+ * damping ratios zeta = c/(2 sqrt(k m)) at the nominal point (objective_before, before any
+ * optimisation). Weights far from 1 and unequal, so that a missing or wrong normalisation by
+ * sum w, a weight applied twice, or a damping weight applied to the frequency term, all move J
+ * by tens of percent. */
+static void test_objective_by_hand(pw_context *ctx)
+{
+    const double k1 = 1234.5, m1 = 2.385, k2 = 5821.3, m2 = 1.713, c1 = 3.1;
+    const double f1 = sqrt(k1 / m1) / (2 * PI), f2 = sqrt(k2 / m2) / (2 * PI);
+    const double z1 = c1 / (2 * sqrt(k1 * m1));
+    const double ft1 = 4.1737, ft2 = 8.9071, zt1 = 0.0523, w1 = 2.385, w2 = 0.617, d = 0.37;
+    const double r1 = (f1 - ft1) / ft1, r2 = (f2 - ft2) / ft2, q1 = (z1 - zt1) / zt1;
+    char text[1024];
+    snprintf(text, sizeof text,
+             "bodies:\n  m1: {mass: %.17g, cog: [0.3, -0.2, 0.7], dofs: [z]}\n"
+             "  m2: {mass: %.17g, cog: [-1.1, 0.4, 0.9], dofs: [z]}\n"
+             "elements:\n  s1: {kz: %.17g, cz: %.17g, instances: [{a: m1, b: ground, at: [0.3, "
+             "-0.2, 0.7]}]}\n"
+             "  s2: {kz: %.17g, instances: [{a: m2, b: ground, at: [-1.1, 0.4, 0.9]}]}\n",
+             m1, m2, k1, c1, k2);
+    write_file(WORK_DIR "/two-sdof.yaml", text);
+
+    /* One target: J = w r^2 / w = r^2, whatever the weight. */
+    snprintf(text, sizeof text,
+             "model: two-sdof.yaml\n"
+             "parameters:\n  - {path: elements.s1.kz, bounds: [0.3, 3.0]}\n"
+             "targets:\n  - {frequency_hz: %.17g, mode: m1.bounce, weight: %.17g}\n",
+             ft1, w1);
+    pw_calib *cal = load_text(ctx, text, WORK_DIR);
+    PW_CHECK(cal != NULL, "one-target load");
+    if (cal) {
+        pw_calib_target_info ti;
+        pw_calib_target(cal, 0, &ti);
+        PW_CHECK_TOL(ti.f_before_hz, f1, 1e-12, 0, "model frequency sqrt(k/m)/2pi");
+        PW_CHECK_TOL(ti.weight, w1, 0, 0, "weight read");
+        PW_CHECK_TOL(pw_calib_get_summary(cal)->objective_before, r1 * r1, 1e-10, 0,
+                     "one target: J = r^2 (r = %.6g)", r1);
+        pw_calib_destroy(cal);
+    }
+
+    /* Two targets of unequal weight: the weighted mean of r^2. */
+    snprintf(text, sizeof text,
+             "model: two-sdof.yaml\n"
+             "parameters:\n  - {path: elements.s1.kz, bounds: [0.3, 3.0]}\n"
+             "  - {path: elements.s2.kz, bounds: [0.3, 3.0]}\n"
+             "targets:\n  - {frequency_hz: %.17g, mode: m1.bounce, weight: %.17g}\n"
+             "  - {frequency_hz: %.17g, mode: m2.bounce, weight: %.17g}\n",
+             ft1, w1, ft2, w2);
+    cal = load_text(ctx, text, WORK_DIR);
+    PW_CHECK(cal != NULL, "two-target load");
+    if (cal) {
+        pw_calib_target_info t0, t1;
+        pw_calib_target(cal, 0, &t0);
+        pw_calib_target(cal, 1, &t1);
+        PW_CHECK_TOL(t0.f_before_hz, f1, 1e-12, 0, "f of m1");
+        PW_CHECK_TOL(t1.f_before_hz, f2, 1e-12, 0, "f of m2");
+        PW_CHECK_TOL(pw_calib_get_summary(cal)->objective_before,
+                     (w1 * r1 * r1 + w2 * r2 * r2) / (w1 + w2), 1e-10, 0,
+                     "two targets: J = (w1 r1^2 + w2 r2^2)/(w1 + w2)");
+        pw_calib_destroy(cal);
+    }
+
+    /* With a damping weight d: the damped target adds w1 d q1^2; the undamped-only target
+     * (no damping_ratio) adds no damping term. */
+    snprintf(text, sizeof text,
+             "model: two-sdof.yaml\n"
+             "objective: {damping_weight: %.17g}\n"
+             "parameters:\n  - {path: elements.s1.kz, bounds: [0.3, 3.0]}\n"
+             "  - {path: elements.s1.cz, bounds: [0.2, 5.0]}\n"
+             "targets:\n  - {frequency_hz: %.17g, damping_ratio: %.17g, mode: m1.bounce, weight: "
+             "%.17g}\n"
+             "  - {frequency_hz: %.17g, mode: m2.bounce, weight: %.17g}\n",
+             d, ft1, zt1, w1, ft2, w2);
+    cal = load_text(ctx, text, WORK_DIR);
+    PW_CHECK(cal != NULL, "damped load");
+    if (cal) {
+        pw_calib_target_info t0;
+        pw_calib_target(cal, 0, &t0);
+        PW_CHECK_TOL(t0.damping_after, z1, 1e-10, 0, "zeta = c/(2 sqrt(k m))");
+        PW_CHECK_TOL(pw_calib_get_summary(cal)->objective_before,
+                     (w1 * (r1 * r1 + d * q1 * q1) + w2 * r2 * r2) / (w1 + w2), 1e-10, 0,
+                     "damped: J = (w1 (r1^2 + d q1^2) + w2 r2^2)/(w1 + w2)");
+        pw_calib_destroy(cal);
+    }
+}
+
 /* ---- Damping targets (1-DOF: zeta = c / (2 sqrt(k m))) ------------------------------------ */
 
 static void test_damping(pw_context *ctx)
@@ -721,6 +810,7 @@ int main(void)
     pw_context *ctx = pw_context_create();
     pw_context_set_message_handler(ctx, on_message, NULL);
     test_sdof(ctx);
+    test_objective_by_hand(ctx);
     test_damping(ctx);
     test_twin(ctx);
     test_paper(ctx);
