@@ -795,6 +795,17 @@ static size_t count_maxwell(const pw_model *m)
  * omega comes with (v = omega x); one scalar atol asks the velocities for a displacement
  * accuracy at 1 rad/s. The solver copies the vector (ERKStepSVtolerances and
  * CVodeSVtolerances keep their own clone), so it is freed here. */
+static double state_atol(const pw_sim *s, size_t i)
+{
+    if (!(s->cfg.atol_omega_ref > 0)) {
+        return s->cfg.atol;
+    }
+    const size_t nw2 = s->lumped ? 2 * s->n_wheels : 0;
+    /* Track states: displacements tk0 .. tk0 + nw2 - 1, then their velocities. */
+    int vel = (i >= s->n && i < 2 * s->n) || (nw2 && i >= s->tk0 + nw2);
+    return vel ? s->cfg.atol * s->cfg.atol_omega_ref : s->cfg.atol;
+}
+
 static N_Vector abstol_vector(pw_sim *s)
 {
     N_Vector av = N_VClone(s->y);
@@ -802,11 +813,8 @@ static N_Vector abstol_vector(pw_sim *s)
         return NULL;
     }
     double *a = N_VGetArrayPointer(av);
-    const size_t nw2 = s->lumped ? 2 * s->n_wheels : 0;
     for (size_t i = 0; i < s->N; i++) {
-        /* Track states: displacements tk0 .. tk0 + nw2 - 1, then their velocities. */
-        int vel = (i >= s->n && i < 2 * s->n) || (nw2 && i >= s->tk0 + nw2);
-        a[i] = vel ? s->cfg.atol * s->cfg.atol_omega_ref : s->cfg.atol;
+        a[i] = state_atol(s, i);
     }
     return av;
 }
@@ -1276,6 +1284,22 @@ pw_status pw_sim_set_wheel_profile(pw_sim *s, size_t wheel, const double *r, siz
 size_t pw_sim_track_state_count(const pw_sim *s)
 {
     return s->lumped ? 2 * s->n_wheels : 0;
+}
+
+size_t pw_sim_state_count(const pw_sim *s)
+{
+    return s->N;
+}
+
+pw_status pw_sim_get_abs_tolerances(const pw_sim *s, double *atol, size_t n)
+{
+    if (n < s->N) {
+        return PW_FAIL(s->ctx, PW_EINVAL, "%zu values for %zu states", n, s->N);
+    }
+    for (size_t i = 0; i < s->N; i++) {
+        atol[i] = state_atol(s, i);
+    }
+    return PW_OK;
 }
 
 pw_status pw_sim_restart(pw_sim *s, const double *q, const double *qdot)

@@ -2322,6 +2322,69 @@ static void test_synth_errors(pw_context *ctx)
     }
 }
 
+/* Per-state absolute tolerances as the integrator gets them (pw_sim_get_abs_tolerances):
+ * with atol_omega_ref = omega > 0, displacements, rotations, Maxwell deflections and the
+ * lumped track's displacements get atol, the velocities q' and the track's rates atol omega;
+ * with omega = 0 every state gets atol. The reference is the documented state layout
+ * [q | q' | Maxwell | track z | track z'], with the block sizes from n_dof and
+ * pw_sim_track_state_count: a tolerance vector with velocities and displacements swapped (or
+ * the track blocks misplaced) fails state by state. */
+static void check_tolerance_layout(pw_context *ctx, pw_model *m, const char *what, int expect_track)
+{
+    const double atol = 2.385e-10, omega = 2.0 * PI * 173.1;
+    for (int per_state = 0; per_state < 2; per_state++) {
+        pw_sim_config cfg;
+        pw_sim_config_init(&cfg);
+        cfg.atol = atol;
+        cfg.atol_omega_ref = per_state ? omega : 0.0;
+        pw_sim *sim = NULL;
+        if (pw_sim_create(ctx, m, &cfg, &sim) != PW_OK) {
+            pw_test_report(ctx, "tolerance sim create");
+            PW_CHECK(0, "%s: create", what);
+            return;
+        }
+        const size_t n = pw_model_dof_count(m), nt = pw_sim_track_state_count(sim);
+        const size_t N = pw_sim_state_count(sim);
+        PW_CHECK((nt > 0) == expect_track, "%s: %zu track states", what, nt);
+        PW_CHECK(N > 2 * n + 2 * nt, "%s: %zu states for %zu DOFs, %zu track: Maxwell states", what,
+                 N, n, nt);
+        const size_t nq = N - 2 * n - 2 * nt;
+        double *a = calloc(N + 1, sizeof *a);
+        PW_CHECK(pw_sim_get_abs_tolerances(sim, a, N - 1) == PW_EINVAL, "%s: short array", what);
+        PW_CHECK(pw_sim_get_abs_tolerances(sim, a, N) == PW_OK, "%s: tolerances", what);
+        const double vel = per_state ? atol * omega : atol;
+        size_t bad = 0, first_bad = N;
+        for (size_t i = 0; i < N; i++) {
+            int is_vel = (i >= n && i < 2 * n) || i >= 2 * n + nq + nt;
+            double want = is_vel ? vel : atol;
+            if (!(fabs(a[i] - want) <= 1e-15 * want)) {
+                bad++;
+                first_bad = first_bad < i ? first_bad : i;
+            }
+        }
+        PW_CHECK(bad == 0, "%s (omega_ref %g): %zu of %zu tolerances wrong, first state %zu = %g",
+                 what, cfg.atol_omega_ref, bad, N, first_bad, first_bad < N ? a[first_bad] : 0.0);
+        free(a);
+        pw_sim_destroy(sim);
+    }
+}
+
+static void test_state_tolerances(pw_context *ctx)
+{
+    pw_model *m = pw_test_load_model(ctx, NULL);
+    PW_CHECK(m != NULL, "default model");
+    if (m) {
+        check_tolerance_layout(ctx, m, "rigid track", 0);
+        pw_model_destroy(m);
+    }
+    m = load_lumped(ctx, LUMPED_DEFAULT);
+    PW_CHECK(m != NULL, "lumped model");
+    if (m) {
+        check_tolerance_layout(ctx, m, "lumped track", 1);
+        pw_model_destroy(m);
+    }
+}
+
 /* The simulation suite; `slow` runs the long cases (each over a second of CPU) instead of
  * the others. */
 int suite_sim(int slow)
@@ -2335,6 +2398,7 @@ int suite_sim(int slow)
         test_energy(ctx, 1e-6, 1e-10); /* the defaults */
         test_linear_twin(ctx);
         test_lumped_static(ctx);
+        test_state_tolerances(ctx);
         test_polygon_frequency(ctx);
         test_cvode_vs_arkode(ctx);
         test_loss_of_contact(ctx);

@@ -255,6 +255,17 @@ pw_status pw_sim_restart(pw_sim *sim, const double *q, const double *qdot);
  * z_s at 2w + 1) with the model's lumped track (track.type lumped), 0 on the rigid track. */
 size_t pw_sim_track_state_count(const pw_sim *sim);
 
+/* Number of states the integrator advances: q (n_dof), q' (n_dof), the deflections of the
+ * Maxwell elements (series stiffness with a damper), then, with the lumped track, its
+ * displacements (pw_sim_track_state_count) and their rates (as many). */
+size_t pw_sim_state_count(const pw_sim *sim);
+
+/* The absolute tolerance of each state as given to the integrator, in the order of
+ * pw_sim_state_count [m, rad, m/s, rad/s]: with atol_omega_ref > 0, atol for q, the Maxwell
+ * deflections and the track displacements, atol * atol_omega_ref for q' and the track rates;
+ * otherwise atol for all. `n` >= pw_sim_state_count values, else PW_EINVAL. */
+pw_status pw_sim_get_abs_tolerances(const pw_sim *sim, double *atol, size_t n);
+
 /* pw_sim_restart with the lumped track's deflections track_z [m] and rates track_zdot [m/s]
  * too (pw_sim_track_state_count values each, deviations from static equilibrium, + up; NULL =
  * zeros). Non-NULL track arrays on the rigid track: PW_EINVAL. Never allocates. */
