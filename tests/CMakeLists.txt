@@ -64,8 +64,9 @@ if(NOT POLYWEAR_SANITIZE)
 endif()
 
 # The committed sample campaign (data-samples/campaign/) must be exactly what
-# `polywear synth data-samples/synth/metro-3runs.yaml` makes (CSVs and campaign.yaml byte for
-# byte, the sidecar without its invocation lines: data-samples/synth/check_campaign.sh).
+# `polywear synth data-samples/synth/metro-3runs.yaml` makes (campaign.yaml byte for byte, the
+# CSVs per column within a tolerance, the sidecar without its invocation lines:
+# data-samples/synth/check_campaign.sh).
 # synth simulates 3 x 89 s (~60 s in a Release build): not under the sanitizers (~10x slower).
 if(NOT POLYWEAR_SANITIZE)
   add_test(NAME sample_campaign_reproducible

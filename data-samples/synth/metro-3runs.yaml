@@ -8,7 +8,8 @@
 # Made with (from the top of the repository; ~60 s on one core):
 #   polywear synth data-samples/synth/metro-3runs.yaml -o data-samples/campaign
 # The ctest `sample_campaign_reproducible` runs exactly this and compares the result with the
-# committed files byte for byte (data-samples/README.md, "Regenerate").
+# committed files (check_campaign.sh: campaign.yaml byte for byte, the CSVs per column within
+# a tolerance; data-samples/README.md, "Regenerate").
 #
 # The "truth" a correct analysis or calibration should find (docs/calibration.md):
 #   - motor hanger kz = 2.885e7 N/m (the nominal model has 2.774e7: the "true" vehicle is 4 %
