@@ -326,6 +326,15 @@ static void test_repeat_and_wheels(void)
     const pw_polygon *dom = pw_sweep_dominant(a, &dw, &D);
     PW_CHECK(dom->order == 9 && dw == 3, "dominant: order %g on wheel %zu", dom->order, dw);
     PW_CHECK_TOL(pa.excitation_hz, 9.0 * speeds[0] / (PI * D), 1e-14, 0, "9th order frequency");
+    /* Averaging over the whole revolutions T = pi D / V inside measure_s = 0.4 s (2 at 57.9
+     * km/h, 1 at 38.3 km/h), to the output step 1e-4 s. */
+    for (size_t i = 0; i < 2; i++) {
+        pw_sweep_point pv;
+        pw_sweep_result(a, i, &pv);
+        double T = PI * D / speeds[i];
+        PW_CHECK_TOL(pv.averaging_s, floor(0.4 / T) * T, 0, 0.5e-4 + 1e-12,
+                     "averaging window at speed %zu", i);
+    }
     /* The out-of-round wheel dissipates more than the round wheels of the other bogie, and its
      * normal force swings more. */
     const pw_sweep_wheel_result *w3 = &pa.wheels[3], *w6 = &pa.wheels[6];

@@ -232,6 +232,44 @@ static void test_maxwell(pw_context *ctx)
     pw_model_destroy(m);
 }
 
+/* A flexible mode with a damping ratio and a shape only at a marker nothing is attached to:
+ * decoupled, so its damped eigenvalue is that of m_f q'' + 2 zeta m_f w0 q' + m_f w0^2 q:
+ * damping ratio zeta and damped frequency f0 sqrt(1 - zeta^2), exactly. */
+static void test_flexible_damping(pw_context *ctx)
+{
+    const double mass = 1271.0, mf = 213.0, f0 = 87.3, zeta = 0.0237;
+    char text[1024];
+    snprintf(text, sizeof text,
+             "wheelsets:\n  ws:\n    mass: %.17g\n    dofs: [z]\n    cog: [0, 0, 0.46]\n"
+             "    wheel_radius: 0.46\n    markers: {box: [0, 1.0, 0.46]}\n"
+             "    flexible_modes:\n      bend:\n"
+             "        frequency_hz: %.17g\n        damping_ratio: %.17g\n"
+             "        modal_mass: %.17g\n        shape: {box: [0, 0, 1]}\n",
+             mass, f0, zeta, mf);
+    pw_model *m = load_text(ctx, text);
+    PW_CHECK(m != NULL, "flex damping load");
+    if (!m) {
+        return;
+    }
+    pw_modal *md = run_modal(ctx, m, 1);
+    PW_CHECK(md != NULL, "flex damping modal");
+    const pw_mode *bend = NULL;
+    for (size_t i = 0; md && i < pw_modal_damped_count(md); i++) {
+        const pw_mode *d = pw_modal_damped_mode(md, i);
+        if (strcmp(d->label, "ws.bend") == 0) {
+            bend = d;
+        }
+    }
+    PW_CHECK(bend != NULL, "damped mode ws.bend");
+    if (bend) {
+        PW_CHECK_TOL(bend->damping_ratio, zeta, 1e-10, 0, "flexible-mode damping ratio");
+        PW_CHECK_TOL(bend->frequency_hz, f0 * sqrt(1 - zeta * zeta), 1e-11, 0,
+                     "flexible-mode damped frequency");
+    }
+    pw_modal_destroy(md);
+    pw_model_destroy(m);
+}
+
 /* Wheelset with one flexible mode coupled through its contact-point shape s:
  * K = 2 kn [[1, s], [s, s^2]] + diag(0, mf w0^2), M = diag(m, mf). Also the Hertz stiffness
  * for a given static load against the circular closed form delta = (9N^2/(16 R E*^2))^(1/3). */
@@ -851,6 +889,7 @@ int main(void)
     test_lever_and_series(ctx);
     test_maxwell(ctx);
     test_flexible(ctx);
+    test_flexible_damping(ctx);
     test_klingel(ctx);
     test_default_model(ctx);
     test_default_stability(ctx);
