@@ -4,14 +4,17 @@
  *
  * All inputs are SI (m/s^2, s, Hz, m). Objects follow create / execute / destroy; plans and
  * buffers are made in create, execute never allocates (FFTW style: plan once, execute many).
- * Definitions: docs/signal.md, after DESIGN.md §3.
+ * Definitions: one page per topic under docs/ (psd.md, ride.md, comfort.md, peaks.md,
+ * campbell.md, roughness.md; the harmonic convention and periodic profiles: harmonics.md).
  */
 #ifndef POLYWEAR_SIGNAL_H
 #define POLYWEAR_SIGNAL_H
 
 #include "polywear/core.h"
+#include "polywear/io.h"
 
 #include <stddef.h>
+#include <stdio.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -108,7 +111,7 @@ pw_status pw_welch(pw_context *ctx, const pw_psd_config *cfg, double fs, const d
                    double *freq_hz, double *pxx, size_t *n_bins);
 
 /* ==== Sperling ride index (owner: ride/comfort/resonance) ================================ */
-/* Sperling's Wertungsziffer Wz per window (docs/ride.md, DESIGN.md §3). For a pure sine of
+/* Sperling's Wertungsziffer Wz per window (docs/ride.md). For a pure sine of
  * peak amplitude a [cm/s^2] at f both aggregations give Wz = (a B(f))^0.3. */
 
 typedef enum { PW_RIDE_VERTICAL, PW_RIDE_LATERAL } pw_ride_direction;
@@ -438,6 +441,210 @@ double pw_welch_scatter_db(double k_eff);
  * scatter (n_bins < 3 counts as 3); NaN unless k_eff > 0. */
 double pw_peaks_noise_prominence_db(double k_eff, size_t n_bins);
 
+/* ==== Analysis pass: stream consumers, policies and tables (lib/signal/pass.c, tables.c) == */
+/* What `polywear psd`, `ride`, `peaks` and `analyze` compute, as library calls: Welch PSD and
+ * Sperling consumers for a pw_stream (polywear/io.h), the automatic settings the command line
+ * uses (nperseg, prominence threshold, peak-matching tolerance, the sample-rate sharing
+ * tolerance), the cross-run peak-growth table and the CSV writers of the tables, so that a
+ * program reproduces the command's tables byte for byte (docs/analyze.md, "Library use"). */
+
+/* Default resolution target [Hz] of the automatic nperseg: fine enough to separate the bogie
+ * modes (11.1 Hz roll, 22.0 Hz bounce, 32.5/33.2 Hz yaw/lateral) and the 0.5 Hz steps of
+ * carbody modes, coarse enough for tens of averages in a minute of data. */
+#define PW_PSD_AUTO_RESOLUTION_HZ 0.5
+
+/* Runs sharing one frequency axis may differ this much in sample rate (relative): recorders
+ * estimate fs per run from their clock (0.008 % apart on an ETR103 IMU); 0.1 % moves a 40 Hz
+ * peak by 0.04 Hz, a tenth of a 0.49 Hz bin. */
+#define PW_FS_SHARE_TOLERANCE 1e-3
+
+/* Automatic Welch segment length: the smallest power of two N with fs / N <= resolution_hz,
+ * capped at 2^30. fs_hz [Hz] > 0, resolution_hz [Hz] > 0 (0 or NaN: 1 is returned). */
+size_t pw_psd_auto_nperseg(double fs_hz, double resolution_hz);
+
+/* Settle a Welch configuration for sample rate fs_hz: nperseg = pw_psd_auto_nperseg(fs_hz,
+ * resolution_hz) when nperseg_auto, noverlap (size_t)-1 -> nperseg/2, nfft 0 -> nperseg. */
+void pw_psd_config_settle(pw_psd_config *cfg, double fs_hz, int nperseg_auto, double resolution_hz);
+
+/* ---- Welch PSD consumer: every channel of every run, one frequency axis ---------------- */
+
+typedef struct {
+    pw_psd_config welch;  /* Welch settings; nperseg ignored when nperseg_auto, noverlap
+                             (size_t)-1 and nfft 0 settled at the first run (defaults) */
+    int nperseg_auto;     /* 1 (default): nperseg from the first run's fs, see
+                             pw_psd_auto_nperseg; 0: welch.nperseg as given */
+    double resolution_hz; /* [Hz] > 0 target of the automatic nperseg; default 0.5 */
+    double fs_tolerance;  /* [-] relative sample-rate difference allowed between runs, in
+                             [0, 0.1]; default PW_FS_SHARE_TOLERANCE. Runs within it are
+                             given on the first run's frequency axis (with a note); beyond
+                             it the run is PW_EDATA */
+    size_t n_slots;       /* runs kept, >= 1 (pw_stream_run.slot < n_slots); default 1 */
+    size_t n_channels;    /* channels of every run, 1..1024; no default (0: must be set) */
+} pw_psd_consumer_config;
+
+void pw_psd_consumer_config_init(pw_psd_consumer_config *cfg);
+
+typedef struct pw_psd_consumer pw_psd_consumer;
+
+/* The estimators are planned at the first run's begin (its fs settles the configuration);
+ * push never allocates (except average=median, see pw_psd_push). A run's PSD that is not
+ * finite (samples too large to square) is PW_EDATA. */
+pw_status pw_psd_consumer_create(pw_context *ctx, const pw_psd_consumer_config *cfg,
+                                 pw_psd_consumer **out);
+/* Attach to a stream (pw_stream_add_consumer with this consumer's callbacks). */
+pw_status pw_psd_consumer_attach(pw_psd_consumer *psd, pw_stream *stream);
+/* After the first run's begin: the settled Welch settings, fs of the first run [Hz], bins
+ * (nfft/2 + 1) and their frequencies [Hz]. Before: NULL / NaN / 0 / NULL. */
+const pw_psd_config *pw_psd_consumer_settings(const pw_psd_consumer *psd);
+double pw_psd_consumer_fs(const pw_psd_consumer *psd);
+size_t pw_psd_consumer_bins(const pw_psd_consumer *psd);
+const double *pw_psd_consumer_freq(const pw_psd_consumer *psd);
+/* PSD [(m/s^2)^2/Hz] of channel c of slot `slot`; the slots are contiguous (slot-major, then
+ * channel, then bin), so pw_psd_consumer_pxx(psd, 0, 0) is the whole table. */
+const double *pw_psd_consumer_pxx(const pw_psd_consumer *psd, size_t slot, size_t c);
+/* Welch segments averaged in slot `slot` (0 before its end). */
+size_t pw_psd_consumer_segments(const pw_psd_consumer *psd, size_t slot);
+void pw_psd_consumer_destroy(pw_psd_consumer *psd);
+
+/* ---- Sperling consumer: ride windows of some of the channels ---------------------------- */
+
+#define PW_RIDE_MAX_CHANNELS 64
+
+typedef struct {
+    pw_sperling_config sperling;
+    size_t n_channels;                   /* ride channels, 1..64 */
+    const pw_ride_direction *directions; /* n_channels (copied at create) */
+    const size_t *positions;             /* n_channels positions in the stream's channels
+                                            (copied); NULL = the first n_channels */
+    int keep_windows;                    /* 1 (default): keep every window as a pw_ride_row */
+} pw_ride_consumer_config;
+
+void pw_ride_consumer_config_init(pw_ride_consumer_config *cfg);
+
+/* One kept window. */
+typedef struct {
+    size_t slot;      /* pw_stream_run.slot of its run */
+    double t_start_s; /* [s] */
+    double t_end_s;   /* [s] */
+    double speed_mps; /* [m/s] mean finite speed, NaN if none */
+    double wz[PW_RIDE_MAX_CHANNELS];
+} pw_ride_row;
+
+typedef struct pw_ride_consumer pw_ride_consumer;
+
+/* on_window (may be NULL) is called for every window after it was checked and kept; its
+ * error stops the pass. A run shorter than one window, a non-finite Wz (samples too large)
+ * and band_hi_hz above a run's Nyquist frequency are errors (PW_EDATA, PW_EDATA, PW_EINVAL).
+ * The Sperling plan is made at each run's begin; keeping windows grows one array by doubling
+ * (the only allocation while pushing). */
+pw_status pw_ride_consumer_create(pw_context *ctx, const pw_ride_consumer_config *cfg,
+                                  pw_sperling_fn on_window, void *user, pw_ride_consumer **out);
+pw_status pw_ride_consumer_attach(pw_ride_consumer *ride, pw_stream *stream);
+/* Kept windows in order (all runs since create or the last clear). */
+const pw_ride_row *pw_ride_consumer_rows(const pw_ride_consumer *ride, size_t *n_rows);
+/* Windows of the last run. */
+size_t pw_ride_consumer_run_windows(const pw_ride_consumer *ride);
+void pw_ride_consumer_clear(pw_ride_consumer *ride);
+void pw_ride_consumer_destroy(pw_ride_consumer *ride);
+
+/* Per slot and channel: windows, mean, max (-1 when none) and windows below 2.5. */
+typedef struct {
+    size_t n, below_2_5;
+    double mean, max;
+} pw_ride_stat;
+pw_ride_stat pw_ride_rows_summary(const pw_ride_row *rows, size_t n_rows, size_t slot, size_t c);
+
+/* ---- Automatic peak search and cross-run growth ------------------------------------------ */
+
+/* The threshold floor of the automatic prominence [dB]: PSD peaks of a long record stand out
+ * by far more than this, the Welch noise of a short record by less. */
+#define PW_PEAKS_PROMINENCE_FLOOR_DB 6.0
+
+/* Prominence threshold tied to the estimate's scatter: max(floor_db, Welch noise prominence
+ * 2 sqrt(2 ln M) sigma_dB(K_eff)) over the M = n_bins bins searched (docs/peaks.md);
+ * floor_db when k_eff is not > 0 (segment count unknown). [dB] */
+double pw_peaks_auto_prominence_db(double floor_db, double k_eff, size_t n_bins);
+
+typedef struct {
+    pw_peaks_config peaks;     /* band and prominence: fmin_hz default 0.5, fmax_hz INFINITY,
+                                  min_prominence_db the floor (auto) or the fixed threshold,
+                                  default PW_PEAKS_PROMINENCE_FLOOR_DB */
+    int prominence_auto;       /* 1 (default): pw_peaks_auto_prominence_db per spectrum; 0: fixed */
+    size_t max_peaks;          /* most prominent kept per spectrum, >= 1; default 40 */
+    double match_tolerance_hz; /* [Hz] >= 0 peak matching across runs; default NaN = two
+                                  frequency bins (pw_peak_search_tolerance_hz) */
+    double match_tolerance_rel; /* [-] >= 0; default 0.03 */
+} pw_peak_search_config;
+
+void pw_peak_search_config_init(pw_peak_search_config *cfg);
+
+/* What the search used for one spectrum. */
+typedef struct {
+    double k_eff;        /* equivalent independent segments, NaN if unknown */
+    double scatter_db;   /* [dB] std of 10 log10 of the estimate, NaN if unknown */
+    double threshold_db; /* [dB] prominence threshold applied */
+    size_t band_bins;    /* bins inside [fmin, fmax] */
+} pw_peak_search_info;
+
+/* Peaks of one Welch PSD pxx[0..n) on freq_hz with the settings above; welch (may be NULL)
+ * and segments (0 = unknown) describe the estimate for the automatic threshold. peaks must
+ * hold cfg->max_peaks. info may be NULL. Allocates nothing. */
+pw_status pw_peak_search(pw_context *ctx, const pw_peak_search_config *cfg,
+                         const pw_psd_config *welch, size_t segments, const double *freq_hz,
+                         const double *pxx, size_t n, pw_peak *peaks, size_t *n_peaks,
+                         pw_peak_search_info *info);
+
+/* The matching tolerance [Hz] for bin spacing df_hz: cfg's, or 2 df_hz when it is NaN. */
+double pw_peak_search_tolerance_hz(const pw_peak_search_config *cfg, double df_hz);
+
+/* The peaks of one spectrum with what identifies it. */
+typedef struct {
+    const char *run;      /* run name, "" if unknown */
+    const char *channel;  /* channel name */
+    double months;        /* [months] since re-profiling, NaN if unknown */
+    size_t run_order;     /* 0-based place of the run in wear order */
+    const pw_peak *peaks; /* n_peaks, increasing frequency */
+    size_t n_peaks;
+} pw_peak_set;
+
+/* One row of the growth table: peak `peak` of set `set`, on track `track` of its channel. */
+typedef struct {
+    size_t set, peak;
+    size_t track;              /* track number within the channel (increasing frequency) */
+    double track_frequency_hz; /* [Hz] frequency of the track's first appearance */
+    size_t track_runs;         /* peaks on this track (runs in which it was found) */
+    double growth_db;          /* [dB] level minus the level at the track's first appearance */
+} pw_peak_growth_row;
+
+/* Cross-run growth: per channel (in order of first appearance among sets[0..n_sets)), the
+ * peaks of its spectra in run_order are matched with pw_peaks_match(tolerance_hz,
+ * rel_tolerance); one row per peak, grouped by channel, then track, then run order. rows
+ * must hold the total number of peaks (*n_rows gets it). Scratch memory is taken from ctx. */
+pw_status pw_peaks_growth(pw_context *ctx, const pw_peak_set *sets, size_t n_sets,
+                          double tolerance_hz, double rel_tolerance, pw_peak_growth_row *rows,
+                          size_t max_rows, size_t *n_rows);
+
+/* ---- Tables as `polywear` writes them (CSV, header row; numbers %.10g, PSD %.17g) ------- */
+
+/* frequency_hz,<channel>... (one run) or frequency_hz,<run>:<channel>... (n_runs > 1);
+ * pxx as pw_psd_consumer_pxx: n_runs x n_channels x n_bins. */
+pw_status pw_psd_table_write(pw_context *ctx, FILE *f, const pw_campaign *campaign,
+                             const size_t *runs, size_t n_runs, const size_t *channels,
+                             size_t n_channels, const double *freq_hz, const double *pxx,
+                             size_t n_bins);
+/* [run,]t_start_s,t_end_s,speed_kmh,<channel>_wz... (run column when n_runs > 1; a row's
+ * run is runs[row.slot] then). */
+pw_status pw_ride_table_write(pw_context *ctx, FILE *f, const pw_campaign *campaign,
+                              const size_t *runs, size_t n_runs, const size_t *channels,
+                              size_t n_channels, const pw_ride_row *rows, size_t n_rows);
+/* run,channel,frequency_hz,psd,prominence_db,damping_ratio,level_db,bandwidth_hz,f_low_hz,
+ * f_high_hz,half_power_sides */
+pw_status pw_peaks_table_write(pw_context *ctx, FILE *f, const pw_peak_set *sets, size_t n_sets);
+/* channel,track,frequency_hz,run,months_since_reprofiling,peak_frequency_hz,psd,level_db,
+ * prominence_db,damping_ratio,growth_db */
+pw_status pw_peaks_growth_write(pw_context *ctx, FILE *f, const pw_peak_set *sets,
+                                const pw_peak_growth_row *rows, size_t n_rows);
+
 /* ==== Campbell diagram, order spectrum (owner: peaks/campbell/roughness) ================= */
 /* Campbell map: STFT of one channel (segments of nperseg samples, Welch density scaling
  * |X|^2/(fs Σw^2), one-sided), each segment tagged with its mean speed and averaged into the
@@ -574,8 +781,9 @@ typedef struct {
 typedef struct pw_roughness pw_roughness;
 
 /* Make an analyser for profiles of at most max_input points (>= 8). Buffers for the grid
- * (grid_points, or max_input when grid_points is 0) are made here. The transform is a direct
- * DFT on a table of exact grid angles: O(grid x orders), no FFT plan per size. */
+ * (grid_points, or max_input when grid_points is 0) are made here. The transform is the direct
+ * DFT of the periodic-profile core on a table of exact grid angles (pw_harmonics_direct,
+ * pw_harmonics_rotate, pw_harmonic_polar): O(grid x orders), no FFT plan per size. */
 pw_status pw_roughness_create(pw_context *ctx, const pw_roughness_config *cfg, size_t max_input,
                               pw_roughness **out);
 /* Analyse one profile: angle_rad[0..n) strictly increasing, spanning one revolution (either
@@ -603,18 +811,162 @@ typedef struct {
 pw_status pw_roughness_bands(pw_context *ctx, const pw_roughness_order *orders, size_t n_orders,
                              pw_roughness_band *bands, size_t max_bands, size_t *n_bands);
 
+/* ==== Periodic profiles: harmonics, smoothing spline, periodic cubic spline =============== */
+/* The one harmonic convention of polywear (docs/units.md "Harmonics", docs/harmonics.md). A
+ * 2π-periodic profile r(θ) (a wheel's radius deviation, a wear depth, a track period mapped to
+ * θ = 2π s / L) is written
+ *   r(θ) = a_0 + Σ_{i>=1} a_i cos(iθ) + b_i sin(iθ) = a_0 + Σ_{i>=1} d_i cos(iθ − φ_i),
+ *   d_i = sqrt(a_i² + b_i²) >= 0 (peak amplitude), φ_i = atan2(b_i, a_i) in [−π, π],
+ *   a_i = d_i cos φ_i, b_i = d_i sin φ_i,
+ * θ [rad] measured from the first grid point; a uniform periodic grid of n points is
+ * θ_k = 2πk/n, k = 0..n−1. A crest of order i lies at θ = φ_i / i. pw_polygon (depth, phase),
+ * pw_roughness_order (a_m, b_m, amplitude_m, phase_rad) and pw_irfft's coefficients (a, b)
+ * all mean exactly these numbers. On a grid of even n the order n/2 has only a cosine
+ * (sin(πk) = 0): its a_{n/2} = (1/n) Σ_k r_k (−1)^k, its b is 0.
+ *
+ * Units: the coefficients carry the unit of r ([m] for a profile); phases [rad]. */
+
+/* d = sqrt(a² + b²) and φ = atan2(b, a) [rad] of the harmonic a cos iθ + b sin iθ, so that it
+ * equals d cos(iθ − φ). d or phi may be NULL. */
+void pw_harmonic_polar(double a, double b, double *d, double *phi);
+
+/* a = d cos φ, b = d sin φ: the inverse of pw_harmonic_polar. */
+void pw_harmonic_rect(double d, double phi, double *a, double *b);
+
+/* r[k] += d cos(order θ_k − phi) at θ_k = 2πk/n for k = 0..n−1 (a direct evaluation, exact
+ * grid angles 2πk/n in double): the synthesis of a polygon from order, depth and phase.
+ *   n     : grid points >= 1 (r holds n values)
+ *   order : harmonic number [1/rev] (integer for a closed profile; any finite value accepted)
+ *   d     : amplitude [unit of r]; phi : phase [rad] */
+void pw_harmonic_add(size_t n, double order, double d, double phi, double *r);
+
+/* Move the angle origin: on entry a[i], b[i] (i = 1..max_order) describe g(ψ) =
+ * Σ a_i cos iψ + b_i sin iψ against ψ = θ − theta0 (a grid that starts at theta0); on return
+ * they describe the same curve against θ: a_i cos iθ + b_i sin iθ. a[0] (the mean) and b[0]
+ * are not touched; theta0 = 0 leaves everything bit for bit as it is.
+ *   theta0 : [rad] finite */
+void pw_harmonics_rotate(size_t max_order, double theta0, double *a, double *b);
+
+/* Harmonics 0..max_order of r[0..n) on the uniform grid by the direct sum (no plan, for grids
+ * whose size is known only at run time, e.g. measured profiles): a_0 = (Σ r_k)/n,
+ * a_i = (2/n) Σ r_k cos(iθ_k), b_i = (2/n) Σ r_k sin(iθ_k) (factor 1/n and b = 0 at i = n/2),
+ * with the cosines and sines taken from a table of the exact grid angles indexed by ik mod n.
+ * O(n max_order); pw_harmonics_forward gives the same numbers to rounding in O(n log n).
+ *   n         : grid points >= 2
+ *   max_order : highest harmonic, <= n/2 (floor)
+ *   work      : scratch of 2n doubles (overwritten with the table)
+ *   a, b      : max_order + 1 values each [unit of r]; b[0] = 0
+ * PW_EINVAL (with a message) for NULL arrays, n < 2 or max_order > n/2. Allocates nothing. */
+pw_status pw_harmonics_direct(pw_context *ctx, const double *r, size_t n, size_t max_order,
+                              double *work, double *a, double *b);
+
+/* The plan-once / execute-many core for one grid size n: forward and inverse transforms
+ * between grid samples and harmonics (FFTW real-to-complex and complex-to-real, planned once
+ * in create with FFTW_ESTIMATE: deterministic, no timing runs), truncation, and the periodic
+ * cubic smoothing spline as a diagonal filter on the harmonics. A NULL plan given to an execute
+ * call returns PW_EINVAL (no context to record a message in). Execute calls never allocate;
+ * each call overwrites the object's internal buffers, so one object serves one thread at a
+ * time (make one per thread). The FFTW planner is not thread-safe: create and destroy from one
+ * thread at a time. */
+typedef struct pw_harmonics pw_harmonics;
+
+/* Plan transforms of n points.
+ *   n : grid points, 2 <= n <= 2^30
+ * PW_EINVAL for a NULL out or a bad n, PW_ENOMEM, PW_EEXTERNAL if FFTW cannot plan. */
+pw_status pw_harmonics_create(pw_context *ctx, size_t n, pw_harmonics **out);
+
+/* Grid size n of the plan (0 for NULL). */
+size_t pw_harmonics_size(const pw_harmonics *h);
+
+/* Forward: harmonics 0..max_order of r[0..n) (definitions as pw_harmonics_direct).
+ *   max_order : <= n/2; the harmonics above it are not written (truncation)
+ *   a, b      : max_order + 1 values each [unit of r]; b[0] = 0 (and b[n/2] = 0)
+ * PW_EINVAL for NULL arrays or max_order > n/2. Never allocates. */
+pw_status pw_harmonics_forward(pw_harmonics *h, const double *r, size_t max_order, double *a,
+                               double *b);
+
+/* Inverse: r_k = a_0 + Σ_{i=1}^{max_order} a_i cos(iθ_k) + b_i sin(iθ_k), k = 0..n−1. Orders
+ * above max_order are zero (truncation); b[0] and (even n) b[n/2] do not contribute.
+ *   max_order : <= n/2; a and b hold max_order + 1 values [unit of r]
+ * PW_EINVAL for NULL arrays or max_order > n/2. Never allocates. */
+pw_status pw_harmonics_inverse(pw_harmonics *h, const double *a, const double *b, size_t max_order,
+                               double *r);
+
+/* Periodic cubic smoothing spline, then truncation: out[0..n) are the knot values s(θ_k) of the
+ * periodic cubic spline s minimising
+ *   J(s) = (1/n) Σ_k (r_k − s(θ_k))² + (lambda / 2π) ∫_0^{2π} s''(θ)² dθ
+ * (Reinsch 1967; Wahba 1990, §2.1 for the periodic case), with every harmonic above max_order
+ * removed. On the uniform grid J is diagonal in the harmonics: harmonic i of s is that of r
+ * times pw_harmonics_smoothing_gain(n, lambda, i), exactly (derivation: docs/harmonics.md).
+ * lambda = 0 is interpolation (no smoothing: pure truncation). The smoothing spline between the
+ * knots is the periodic cubic spline through out[] (pw_periodic_spline_fit), when max_order is
+ * n/2; after a truncation out[] are the samples of the truncated Fourier series.
+ *   r         : n samples [unit]; out may equal r
+ *   lambda    : smoothing parameter [rad^4], finite, >= 0 (gain 1/2 near order lambda^(-1/4);
+ *               pw_harmonics_smoothing_lambda finds it for a cut-off order). The plain-sum form
+ *               Σ (r_k − s_k)² + μ ∫ s''² dθ of Reinsch is the same problem with
+ *               μ = lambda n / (2π) [rad^3]
+ *   max_order : highest harmonic kept, <= n/2 (n/2: no truncation)
+ * PW_EINVAL (message names the value) for NULL arrays, a bad lambda or max_order > n/2.
+ * Never allocates. */
+pw_status pw_harmonics_smooth(pw_harmonics *h, const double *r, double lambda, size_t max_order,
+                              double *out);
+
+void pw_harmonics_destroy(pw_harmonics *h); /* NULL is a no-op */
+
+/* Exact gain of the periodic cubic smoothing spline of pw_harmonics_smooth on a grid of n points
+ * for harmonic `order` (0..n/2):
+ *   G = 1 / (1 + 48 lambda sin^4(ω/2) / (h^4 (2 + cos ω))),   ω = 2π order / n, h = 2π / n,
+ * the DFT eigenvalues of the second difference (−4 sin²(ω/2)) and of the spline's [1 4 1]
+ * matrix (4 + 2 cos ω). It tends to the continuous 1 / (1 + lambda order^4) when order << n,
+ * is 1 at order 0 and decreases strictly with the order for lambda > 0. Returns NaN for n < 2,
+ * order > n/2 or lambda not finite and >= 0. */
+double pw_harmonics_smoothing_gain(size_t n, double lambda, size_t order);
+
+/* The lambda [rad^4] whose exact gain on a grid of n points is 1/2 at the (real) cut-off order
+ * cutoff_order, 0 < cutoff_order <= n/2 [1/rev]. For a wheel of diameter D [m] a cut-off
+ * wavelength L_c [m] along the tread is the order πD / L_c. PW_EINVAL for NULL, n < 2 or a
+ * cut-off outside (0, n/2]. */
+pw_status pw_harmonics_smoothing_lambda(pw_context *ctx, size_t n, double cutoff_order,
+                                        double *lambda);
+
+/* Periodic cubic interpolating spline on the uniform grid θ_k = 2πk/n: the C² 2π-periodic
+ * piecewise cubic through y[0..n) (de Boor, A Practical Guide to Splines, ch. IV). Stored as
+ * the knot values y and second derivatives m, which solve the cyclic tridiagonal system
+ * m_{k−1} + 4 m_k + m_{k+1} = 6 (y_{k−1} − 2 y_k + y_{k+1}) / h², h = 2π/n.
+ *   y    : n values [unit]
+ *   m    : n second derivatives written [unit/rad^2]
+ *   work : scratch of 2n doubles
+ *   n    : >= 3
+ * PW_EINVAL for NULL arrays or n < 3. Allocates nothing. */
+pw_status pw_periodic_spline_fit(pw_context *ctx, const double *y, size_t n, double *m,
+                                 double *work);
+
+/* Value [unit] of the spline (y, m from pw_periodic_spline_fit) at theta [rad]: any finite
+ * real, |theta / h| < 2^52 (reduced modulo 2π exactly through the grid index, so an angle that
+ * grows with the distance run needs no reduction by the caller). No argument checks: a hot
+ * path of the simulation. */
+double pw_periodic_spline_eval(const double *y, const double *m, size_t n, double theta);
+
+/* The same value, and the slope dr/dθ [unit/rad] in *dy. */
+double pw_periodic_spline_eval_d(const double *y, const double *m, size_t n, double theta,
+                                 double *dy);
+
+/* The same value and slope, and the curvature d²r/dθ² [unit/rad^2] in *d2y (linear in θ on each
+ * piece, continuous across every knot and across 0/2π). */
+double pw_periodic_spline_eval_d2(const double *y, const double *m, size_t n, double theta,
+                                  double *dy, double *d2y);
+
 /* ==== Real inverse FFT: harmonic synthesis (lib/signal/irfft.c) ========================== */
-/* The sum of harmonics on a uniform periodic grid of n points, from one-sided complex
- * coefficients c_k = a_k + i b_k (k = 0..floor(n/2), stored interleaved: c[2k] = a_k,
- * c[2k+1] = b_k):
- *   x_j = sum_{k=0}^{floor(n/2)} Re(c_k exp(2 pi i k j / n))
- *       = sum_k a_k cos(2 pi k j / n) - b_k sin(2 pi k j / n),      j = 0..n-1,
- * so a cosine of amplitude A and phase phi at harmonic k is c_k = A (cos phi + i sin phi).
- * The imaginary parts of c_0 and (even n) c_{n/2} do not contribute (their sines vanish on the
- * grid). No 1/n factor. FFTW's complex-to-real transform planned once (FFTW_ESTIMATE,
- * deterministic), O(n log n); agrees with the direct sum to rounding (tests/dynamics/
- * test_track.c: 1e-12 of the amplitude sum). The planner is not thread-safe: create plans from
- * one thread at a time (execute may then run in parallel on different objects). */
+/* The sum of harmonics on a uniform periodic grid of n points, the convention above, from
+ * coefficients stored interleaved c[2k] = a_k, c[2k+1] = b_k (k = 0..floor(n/2)):
+ *   x_j = a_0 + sum_{k=1}^{floor(n/2)} a_k cos(2 pi k j / n) + b_k sin(2 pi k j / n),
+ * so a harmonic d cos(k θ − φ) is (a_k, b_k) = (d cos φ, d sin φ) (pw_harmonic_rect). b_0 and
+ * (even n) b_{n/2} do not contribute. No 1/n factor. A thin layout adapter over
+ * pw_harmonics_inverse (same FFTW plan, same numbers); agrees with the direct sum to rounding
+ * (tests/dynamics/test_track.c: 1e-12 of the amplitude sum). The planner is not thread-safe:
+ * create plans from one thread at a time (execute may then run in parallel on different
+ * objects). */
 typedef struct pw_irfft pw_irfft;
 
 /* Plan a synthesis of n points, 2 <= n <= 2^30. PW_EINVAL for a bad n, PW_ENOMEM,
