@@ -5,6 +5,7 @@
 
 #include "polywear/model.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -122,4 +123,24 @@ pw_model *pw_test_load_model(pw_context *ctx, const char *path)
         return NULL;
     }
     return m;
+}
+
+static double wheel_static(pw_context *ctx, const pw_model *m, size_t w, int stiffness)
+{
+    size_t nw = pw_model_wheel_count(m);
+    double load[64], k[64];
+    if (w >= nw || nw > 64 || pw_model_assemble(ctx, m, NULL, NULL, NULL, load, k) != PW_OK) {
+        return NAN;
+    }
+    return stiffness ? k[w] : load[w];
+}
+
+double pw_test_wheel_load(pw_context *ctx, const pw_model *m, size_t w)
+{
+    return wheel_static(ctx, m, w, 0);
+}
+
+double pw_test_contact_stiffness(pw_context *ctx, const pw_model *m, size_t w)
+{
+    return wheel_static(ctx, m, w, 1);
 }

@@ -7,7 +7,8 @@
  *   realloc calls counted together), or, in `persistent` mode, that one and every later one;
  *   it keeps the live block count, the live bytes and their peak, so that a test asserts
  *   "PW_ENOMEM and nothing leaked" without a sanitizer build.
- * - The default vehicle model (data-samples/models/metro-lim.yaml) and an error reporter.
+ * - The default vehicle model (data-samples/models/metro-lim.yaml), an error reporter, and the
+ *   static wheel loads and contact stiffnesses of a model's assembly.
  */
 #ifndef PW_TEST_COMMON_H
 #define PW_TEST_COMMON_H
@@ -52,5 +53,10 @@ void pw_test_report(pw_context *ctx, const char *what);
 
 /* Load the model at `path` (NULL: PW_TEST_METRO_LIM); NULL after reporting the error. */
 pw_model *pw_test_load_model(pw_context *ctx, const char *path);
+
+/* Static load [N] and linearised Hertz stiffness [N/m] of wheel w from an assembly of m (the
+ * model holds no assembly results); NaN if w is out of range or the assembly fails. */
+double pw_test_wheel_load(pw_context *ctx, const pw_model *m, size_t w);
+double pw_test_contact_stiffness(pw_context *ctx, const pw_model *m, size_t w);
 
 #endif

@@ -21,28 +21,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Static load [N] and linearised Hertz stiffness [N/m] of wheel w, from an assembly (the
- * model itself holds no assembly results). NaN if the assembly fails. */
-static double model_wheel_static(pw_context *ctx, const pw_model *m, size_t w, int stiffness)
-{
-    size_t nw = pw_model_wheel_count(m);
-    double load[64], k[64];
-    if (w >= nw || nw > 64 || pw_model_assemble(ctx, m, NULL, NULL, NULL, load, k) != PW_OK) {
-        return NAN;
-    }
-    return stiffness ? k[w] : load[w];
-}
-
-static double model_wheel_load(pw_context *ctx, const pw_model *m, size_t w)
-{
-    return model_wheel_static(ctx, m, w, 0);
-}
-
-static double model_contact_stiffness(pw_context *ctx, const pw_model *m, size_t w)
-{
-    return model_wheel_static(ctx, m, w, 1);
-}
-
 #define PI         3.14159265358979323846
 #define MODEL_PATH PW_TEST_METRO_LIM
 
@@ -279,7 +257,7 @@ static void test_static(pw_context *ctx)
             sumN += pw_sim_static_load(sim, w);
             /* C_H delta0^1.5 = N0 and delta0 = 1.5 N0 / k_H of the model. */
             PW_CHECK_TOL(pw_sim_static_approach(sim, w),
-                         1.5 * model_wheel_load(ctx, m, w) / model_contact_stiffness(ctx, m, w),
+                         1.5 * pw_test_wheel_load(ctx, m, w) / pw_test_contact_stiffness(ctx, m, w),
                          1e-12, 0, "delta0 wheel %zu", w);
         }
         PW_CHECK(pw_sim_wheel_count(sim) == 8, "8 wheels");
@@ -327,7 +305,7 @@ static void test_energy(pw_context *ctx, double rtol, double atol)
     /* Structural stiffness: the model's K without its vertical Hertz springs. */
     for (size_t w = 0; w < 8; w++) {
         contact_row(m, w, g + w * n);
-        double kH = model_contact_stiffness(ctx, m, w);
+        double kH = pw_test_contact_stiffness(ctx, m, w);
         for (size_t i = 0; i < n; i++) {
             for (size_t j = 0; j < n; j++) {
                 K[i * n + j] -= kH * g[w * n + i] * g[w * n + j];
@@ -566,7 +544,7 @@ static void test_linear_twin(pw_context *ctx)
     for (size_t wh = 0; wh < 8; wh++) {
         contact_row(m, wh, g + wh * n);
         for (size_t i = 0; i < n; i++) {
-            X[i] += g[wh * n + i] * model_contact_stiffness(ctx, m, wh) * amp;
+            X[i] += g[wh * n + i] * pw_test_contact_stiffness(ctx, m, wh) * amp;
         }
     }
     PW_CHECK(csolve(A, X, n), "complex solve");
@@ -574,7 +552,7 @@ static void test_linear_twin(pw_context *ctx)
     for (size_t i = 0; i < n; i++) {
         gx += g[i] * X[i];
     }
-    double complex Nlin = model_contact_stiffness(ctx, m, 0) * (amp - gx);
+    double complex Nlin = pw_test_contact_stiffness(ctx, m, 0) * (amp - gx);
     pw_sim_config cfg;
     pw_sim_config_init(&cfg);
     cfg.speed_mps = V;
@@ -804,7 +782,7 @@ static void test_lumped_energy(pw_context *ctx, double rtol, double atol)
     PW_CHECK(pw_model_assemble(ctx, m, M, K, C, NULL, NULL) == PW_OK, "assemble");
     for (size_t w = 0; w < 8; w++) {
         contact_row(m, w, g + w * n);
-        double kH = model_contact_stiffness(ctx, m, w);
+        double kH = pw_test_contact_stiffness(ctx, m, w);
         for (size_t i = 0; i < n; i++) {
             for (size_t j = 0; j < n; j++) {
                 K[i * n + j] -= kH * g[w * n + i] * g[w * n + j];
@@ -1861,10 +1839,10 @@ static void test_speed_profile_start(pw_context *ctx)
     pw_model_destroy(m);
 }
 
-/* Departure at a whole second (the creep-speed floor's weight, docs/dynamics.md): a station profile whose motion starts at
- * t = 2 s, the profile ramp ending at the same instant, lateral (alignment) irregularity on,
- * advanced in 1 s chunks as synth does, so the integrator restarts exactly where V = 0. At
- * standstill there is no creep and the wheelsets move laterally with the faded-in alignment
+/* Departure at a whole second (the creep-speed floor's weight, docs/dynamics.md): a station profile
+ * whose motion starts at t = 2 s, the profile ramp ending at the same instant, lateral (alignment)
+ * irregularity on, advanced in 1 s chunks as synth does, so the integrator restarts exactly where V
+ * = 0. At standstill there is no creep and the wheelsets move laterally with the faded-in alignment
  * (about 2 mm/s at t = 2 s); with creep forces that jump to F(slip / floor) at V = 0+ the
  * restarted step failed (ERKStepEvolve ARK_ERR_FAILURE at t = 2 s: a jump of ~9 kN needs
  * h < 1e-11 s). The regularisation F = (V / floor) F(slip / floor) below the floor is checked
@@ -1969,9 +1947,9 @@ static void test_departure_whole_second(pw_context *ctx)
     PW_CHECK(st2 == PW_OK, "one-call run: status %d", (int)st2);
     PW_CHECK(c1->n == 1321 && c2->n == c1->n, "samples %zu %zu", c1->n, c2->n);
 
-    /* Independent reference, on the one-call run (which also runs without the V/floor weight): Polach on
-     * the recorded patch and creepages (the model file's E = 2.1e11 Pa, nu = 0.28,
-     * mu = 0.3), times min(V / floor, 1). */
+    /* Independent reference, on the one-call run (which also runs without the V/floor weight):
+     * Polach on the recorded patch and creepages (the model file's E = 2.1e11 Pa, nu = 0.28, mu =
+     * 0.3), times min(V / floor, 1). */
     const double E = 2.1e11, nu = 0.28, mu = 0.3;
     pw_polach_config pc;
     pw_polach_config_init(&pc);

@@ -20,28 +20,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Static load [N] and linearised Hertz stiffness [N/m] of wheel w, from an assembly (the
- * model itself holds no assembly results). NaN if the assembly fails. */
-static double model_wheel_static(pw_context *ctx, const pw_model *m, size_t w, int stiffness)
-{
-    size_t nw = pw_model_wheel_count(m);
-    double load[64], k[64];
-    if (w >= nw || nw > 64 || pw_model_assemble(ctx, m, NULL, NULL, NULL, load, k) != PW_OK) {
-        return NAN;
-    }
-    return stiffness ? k[w] : load[w];
-}
-
-static double model_wheel_load(pw_context *ctx, const pw_model *m, size_t w)
-{
-    return model_wheel_static(ctx, m, w, 0);
-}
-
-static double model_contact_stiffness(pw_context *ctx, const pw_model *m, size_t w)
-{
-    return model_wheel_static(ctx, m, w, 1);
-}
-
 #define PI 3.14159265358979323846
 
 static pw_model *load_text(pw_context *ctx, const char *text)
@@ -328,7 +306,7 @@ static void test_flexible(pw_context *ctx)
                  pw_modal_mode(md, 0)->label);
         PW_CHECK(strcmp(pw_model_dof_name(m, 1), "ws.bend") == 0, "dof name");
         /* Static load: the wheelset weight on two wheels. */
-        PW_CHECK_TOL(model_wheel_load(ctx, m, 0), 0.5 * mass * 9.80665, 1e-12, 0, "wheel load");
+        PW_CHECK_TOL(pw_test_wheel_load(ctx, m, 0), 0.5 * mass * 9.80665, 1e-12, 0, "wheel load");
     }
     pw_modal_destroy(md);
     pw_model_destroy(m);
@@ -345,7 +323,7 @@ static void test_flexible(pw_context *ctx)
     if (m) {
         double Es = E / (2 * (1 - nu * nu));
         double delta = cbrt(9 * N * N / (16 * R * Es * Es));
-        PW_CHECK_TOL(model_contact_stiffness(ctx, m, 0), 1.5 * N / delta, 1e-10, 0,
+        PW_CHECK_TOL(pw_test_contact_stiffness(ctx, m, 0), 1.5 * N / delta, 1e-10, 0,
                      "Hertz circular k = 3N/(2 delta)");
     }
     pw_model_destroy(m);
@@ -374,7 +352,7 @@ static void test_flexible(pw_context *ctx)
                  young, pois, rr, curv, load, rw);
         m = load_text(ctx, text);
         if (m) {
-            PW_CHECK_TOL(model_contact_stiffness(ctx, m, 0), kref, 1e-9, 0, "Hertz row %d", rows);
+            PW_CHECK_TOL(pw_test_contact_stiffness(ctx, m, 0), kref, 1e-9, 0, "Hertz row %d", rows);
         }
         pw_model_destroy(m);
         rows++;
@@ -545,7 +523,7 @@ static void test_default_model(pw_context *ctx)
     /* Static loads: total weight on 8 wheels. */
     double total = 0;
     for (size_t w = 0; w < 8; w++) {
-        total += model_wheel_load(ctx, m, w);
+        total += pw_test_wheel_load(ctx, m, w);
     }
     PW_CHECK_TOL(total, (28000.0 + 2 * 287.2 + 2 * 1500.0 + 4 * 1100.0) * 9.80665, 1e-10, 0,
                  "sum of wheel loads");
@@ -554,14 +532,14 @@ static void test_default_model(pw_context *ctx)
      * implementation of the same theory, lib/contact). */
     pw_hertz_input hin;
     pw_hertz_input_init(&hin);
-    hin.normal_force = model_wheel_load(ctx, m, 0);
+    hin.normal_force = pw_test_wheel_load(ctx, m, 0);
     hin.wheel_rolling_radius = 0.365;
     hin.rail_crown_radius = 0.3;
     hin.youngs_modulus = 2.1e11;
     hin.poisson_ratio = 0.28;
     pw_hertz_result hz;
     PW_CHECK(pw_hertz_solve(ctx, &hin, &hz) == PW_OK, "pw_hertz_solve");
-    PW_CHECK_TOL(model_contact_stiffness(ctx, m, 0), hz.normal_stiffness, 1e-9, 0,
+    PW_CHECK_TOL(pw_test_contact_stiffness(ctx, m, 0), hz.normal_stiffness, 1e-9, 0,
                  "Hertz: model vs lib/contact");
 
     /* YAML templates: bogie_frame_2 merges bogie_frame_1 (<<: *frame1) and overrides cog. */
@@ -647,9 +625,9 @@ static void test_manchester(pw_context *ctx)
         return;
     }
     for (size_t w = 0; w < 8; w++) {
-        PW_CHECK_TOL(model_wheel_load(ctx, m, w), wheel_load, 1e-10, 0, "Manchester wheel %zu load",
-                     w);
-        PW_CHECK_TOL(model_contact_stiffness(ctx, m, w), k_hertz, 1e-9, 0,
+        PW_CHECK_TOL(pw_test_wheel_load(ctx, m, w), wheel_load, 1e-10, 0,
+                     "Manchester wheel %zu load", w);
+        PW_CHECK_TOL(pw_test_contact_stiffness(ctx, m, w), k_hertz, 1e-9, 0,
                      "Manchester wheel %zu Hertz stiffness", w);
     }
     pw_modal *md = run_modal(ctx, m, 0);
