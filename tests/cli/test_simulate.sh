@@ -6,7 +6,7 @@
 # deviation at the contact is the polygon r = depth cos(n V t / R0 - phase) (awk, after the
 # ramp), that the static load is the mean normal force of a round wheel, the sidecar, the
 # measured-profile path, the plot and the error paths with their exit codes. The physics is
-# tested in tests/dynamics/test_dynamics.c.
+# tested in tests/dynamics/ (test_dynamics, suite_sim.c).
 set -u
 PW=$1
 SRC=$2
