@@ -2,6 +2,7 @@
  * test_core.c — context, status texts and exit codes, error locations, allocator hooks.
  */
 #include "pw_check.h"
+#include "pw_test_common.h"
 #include "pw_internal.h"
 
 #include <stdlib.h>
@@ -78,9 +79,48 @@ static void test_check_rule(void)
     PW_CHECK_NAN(NAN, "PW_CHECK_NAN");
 }
 
+/* The shared allocation-failure harness (tests/common): which call fails, what it counts. */
+static void test_alloc_harness(void)
+{
+    pw_context *ctx = pw_context_create();
+    pw_test_alloc a;
+    pw_test_alloc_use(ctx, &a, 1, 0);
+    void *p0 = pw_alloc(ctx, 100), *p1 = pw_alloc(ctx, 50), *p2 = pw_alloc(ctx, 30);
+    PW_CHECK(p0 && !p1 && p2, "only allocation 1 fails");
+    PW_CHECK(a.calls == 3 && a.failures == 1 && a.live == 2, "calls %ld failures %ld live %ld",
+             a.calls, a.failures, a.live);
+    PW_CHECK(a.bytes == 130 && a.peak == 130, "bytes %zu peak %zu", a.bytes, a.peak);
+    p2 = pw_realloc(ctx, p2, 70);
+    PW_CHECK(p2 && a.live == 2 && a.bytes == 170 && a.peak == 170, "realloc: live %ld bytes %zu",
+             a.live, a.bytes);
+    pw_free(ctx, p0);
+    PW_CHECK(a.live == 1 && a.bytes == 70 && a.peak == 170, "free: live %ld bytes %zu peak %zu",
+             a.live, a.bytes, a.peak);
+    pw_test_alloc_arm(&a, 0);
+    void *p3 = pw_realloc(ctx, p2, 200);
+    PW_CHECK(!p3 && a.live == 1 && a.bytes == 70, "failed realloc keeps the block");
+    pw_free(ctx, p2);
+    PW_CHECK(a.live == 0 && a.bytes == 0, "all freed");
+    pw_context_clear(ctx);
+    pw_test_alloc_use(ctx, &a, 1, 1);
+    p0 = pw_alloc(ctx, 8);
+    p1 = pw_alloc(ctx, 8);
+    p2 = pw_alloc(ctx, 8);
+    PW_CHECK(p0 && !p1 && !p2 && a.failures == 2, "persistent: every call from 1 on fails");
+    pw_free(ctx, p0);
+    pw_test_alloc_use(ctx, &a, -1, 0);
+    p0 = pw_alloc(ctx, 8);
+    PW_CHECK(p0 && a.failures == 0, "fail_at -1 never fails");
+    pw_free(ctx, p0);
+    PW_CHECK(a.live == 0, "live %ld", a.live);
+    pw_context_set_allocator(ctx, NULL);
+    pw_context_destroy(ctx);
+}
+
 int main(void)
 {
     test_check_rule();
+    test_alloc_harness();
     /* Status texts and exit codes come from one list. */
     PW_CHECK(strcmp(pw_status_str(PW_OK), "success") == 0, "PW_OK text");
     PW_CHECK(strcmp(pw_status_str(PW_EDATA), "bad input data") == 0, "PW_EDATA text");
