@@ -24,6 +24,8 @@
 #include "polywear/io.h"
 #include "polywear/signal.h"
 
+#include "yaml_tree.h" /* the io module's YAML document tree (private to the library) */
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -571,8 +573,8 @@ static pw_status add_oor(loader *L, const pw_yaml_node *node, const char *path, 
     pw_context *ctx = L->ctx;
     char full[4096];
     resolve(L, path, full, sizeof full);
-    pw_table *t = NULL;
-    pw_status st = pw_table_load(ctx, full, &t);
+    pw_wheel_profile *prof = NULL;
+    pw_status st = pw_wheel_profile_load(ctx, full, L->sy->wheel_diameter, &prof);
     if (st != PW_OK) {
         if (st == PW_ENOENT || st == PW_EIO) {
             char msg[1024];
@@ -581,52 +583,20 @@ static pw_status add_oor(loader *L, const pw_yaml_node *node, const char *path, 
         }
         return st;
     }
-    static const char *const angles[] = {"angle_deg", "angle_rad", "arc_m"};
-    static const char *const devs[] = {"deviation_mm", "deviation_um", "deviation_m"};
-    const double dev_f[] = {1e-3, 1e-6, 1.0};
-    int ia = -1, id = -1;
-    for (size_t j = 0; j < pw_table_columns(t); j++) {
-        const char *name = pw_table_column_name(t, j);
-        for (int k = 0; k < 3; k++) {
-            if (strcmp(name, angles[k]) == 0 && ia < 0) {
-                ia = k;
-            }
-            if (strcmp(name, devs[k]) == 0 && id < 0) {
-                id = k;
-            }
-        }
-    }
-    size_t n = pw_table_rows(t);
-    double *th = NULL, *dv = NULL;
-    pw_roughness_order *ord = NULL;
+    size_t n = pw_wheel_profile_size(prof);
+    const double *th = pw_wheel_profile_angles(prof), *dv = pw_wheel_profile_deviations(prof);
     pw_roughness *ra = NULL;
-    if (ia < 0 || id < 0 || n < 8) {
-        st = PW_FAIL_AT(ctx, PW_EDATA, full, 1, 1, NULL,
-                        "a wheel OOR file needs an angle column (angle_deg, angle_rad or arc_m), "
-                        "a deviation column (deviation_mm, deviation_um or deviation_m) and at "
-                        "least 8 rows");
+    pw_roughness_order *ord = pw_calloc(ctx, harmonics, sizeof *ord);
+    if (!ord) {
+        st = PW_ENOMEM;
         goto done;
-    }
-    const double *ac = pw_table_column(ctx, t, angles[ia]);
-    const double *dc = pw_table_column(ctx, t, devs[id]);
-    th = pw_calloc(ctx, n, sizeof *th);
-    dv = pw_calloc(ctx, n, sizeof *dv);
-    ord = pw_calloc(ctx, harmonics, sizeof *ord);
-    if (!ac || !dc || !th || !dv || !ord) {
-        st = pw_context_status(ctx) != PW_OK ? pw_context_status(ctx) : PW_ENOMEM;
-        goto done;
-    }
-    double af = ia == 0 ? PW_PI / 180 : ia == 1 ? 1.0 : 2.0 / L->sy->wheel_diameter;
-    for (size_t i = 0; i < n; i++) {
-        th[i] = ac[i] * af;
-        dv[i] = dc[i] * dev_f[id];
     }
     pw_roughness_config rc;
     pw_roughness_config_init(&rc);
     rc.wheel_diameter_m = L->sy->wheel_diameter;
     rc.data_file = full;
-    rc.angle_field = angles[ia];
-    rc.deviation_field = devs[id];
+    rc.angle_field = pw_wheel_profile_angle_column(prof);
+    rc.deviation_field = pw_wheel_profile_deviation_column(prof);
     rc.max_order = harmonics > (n - 1) / 2 ? (n - 1) / 2 : harmonics;
     if (2 * rc.max_order >= n_grid) {
         rc.max_order = (n_grid - 1) / 2;
@@ -635,6 +605,7 @@ static pw_status add_oor(loader *L, const pw_yaml_node *node, const char *path, 
     st = pw_roughness_create(ctx, &rc, n, &ra);
     st = st ? st : pw_roughness_execute(ra, th, dv, n, ord, harmonics, &sum);
     if (st != PW_OK) {
+        st = pw_wheel_profile_locate_error(ctx, prof, rc.first_line);
         goto done;
     }
     for (size_t k = 0; k < n_grid; k++) {
@@ -647,10 +618,8 @@ static pw_status add_oor(loader *L, const pw_yaml_node *node, const char *path, 
     }
 done:
     pw_roughness_destroy(ra);
-    pw_free(ctx, th);
-    pw_free(ctx, dv);
     pw_free(ctx, ord);
-    pw_table_destroy(t);
+    pw_wheel_profile_destroy(prof);
     return st;
 }
 
@@ -1603,69 +1572,75 @@ pw_status pw_synth_write_csv_header(pw_context *ctx, const pw_synth *sy, FILE *f
     return done_writing(ctx, f);
 }
 
+/* The campaign YAML is written by its format's owner (pw_campaign_save, lib/io); here the
+ * synth's channels and runs become that description. */
 pw_status pw_synth_write_campaign(pw_context *ctx, const pw_synth *sy, FILE *f)
 {
-    fprintf(f, "# Synthetic campaign made by `polywear synth` from ");
-    yq(f, sy->spec_path);
-    fprintf(f, "\n# (vehicle model simulation, docs/synth.md); regenerate rather than edit.\n");
-    if (sy->name) {
-        fprintf(f, "campaign: ");
-        yq(f, sy->name);
-        fputc('\n', f);
+    pw_channel_info *ch = pw_calloc(ctx, sy->n_ch, sizeof *ch);
+    pw_run_info *runs = pw_calloc(ctx, sy->n_runs, sizeof *runs);
+    char *notes = NULL, *comment = NULL;
+    size_t notes_size = 8192;
+    pw_status st = PW_ENOMEM;
+    if (!ch || !runs || !(notes = pw_calloc(ctx, sy->n_runs, notes_size))) {
+        goto done;
     }
-    if (sy->description) {
-        fprintf(f, "description: ");
-        yq(f, sy->description);
-        fputc('\n', f);
+    /* "from <spec>", the spec path as a YAML double-quoted scalar. */
+    size_t cs = 2 * strlen(sy->spec_path) + 160;
+    if (!(comment = pw_calloc(ctx, 1, cs))) {
+        goto done;
     }
-    fprintf(f, "vehicle:\n  name: ");
-    yq(f, sy->vehicle_name ? sy->vehicle_name : pw_model_name(sy->model));
-    fprintf(f, "\n  wheel_diameter_m: %.10g\n", sy->wheel_diameter);
-    fprintf(f, "time:\n  column: time_s\nspeed:\n  column: speed_kmh\n  unit: km/h\nchannels:\n");
-    for (size_t c = 0; c < sy->n_ch; c++) {
-        const synth_channel *ch = &sy->ch[c];
-        fprintf(f, "  - name: ");
-        yq(f, ch->name);
-        fprintf(f, "\n    column: ");
-        yq(f, ch->column);
-        fprintf(f, "\n    unit: %s\n    location: %s\n    direction: %s\n", ch->unit,
-                pw_location_name((pw_location)ch->location),
-                pw_direction_name((pw_direction)ch->direction));
-        if (ch->position) {
-            fprintf(f, "    position: ");
-            yq(f, ch->position);
-            fputc('\n', f);
+    size_t off =
+        (size_t)snprintf(comment, cs, "Synthetic campaign made by `polywear synth` from \"");
+    for (const char *q = sy->spec_path; *q; q++) {
+        if (*q == '"' || *q == '\\') {
+            comment[off++] = '\\';
         }
+        comment[off++] = *q;
     }
-    fprintf(f, "runs:\n");
+    snprintf(comment + off, cs - off,
+             "\"\n(vehicle model simulation, docs/synth.md); regenerate rather than edit.");
+    for (size_t c = 0; c < sy->n_ch; c++) {
+        const synth_channel *sc = &sy->ch[c];
+        ch[c].name = sc->name;
+        ch[c].column = sc->column;
+        ch[c].unit = sc->unit;
+        ch[c].location = (pw_location)sc->location;
+        ch[c].direction = (pw_direction)sc->direction;
+        ch[c].position = sc->position;
+    }
     for (size_t i = 0; i < sy->n_runs; i++) {
         const synth_run *r = &sy->runs[i];
-        fprintf(f, "  - name: ");
-        yq(f, r->name);
-        fprintf(f, "\n    file: ");
-        yq(f, r->file);
-        fputc('\n', f);
-        if (r->date) {
-            fprintf(f, "    date: ");
-            yq(f, r->date);
-            fputc('\n', f);
-        }
-        if (!isnan(r->months)) {
-            fprintf(f, "    months_since_reprofiling: %.10g\n", r->months);
-        }
-        if (r->zone) {
-            fprintf(f, "    zone: ");
-            yq(f, r->zone);
-            fputc('\n', f);
-        }
-        fprintf(f, "    notes: ");
-        char notes[8192];
-        snprintf(notes, sizeof notes, "%s%ssynthetic; wheels: %s", r->notes ? r->notes : "",
+        char *nt = notes + i * notes_size;
+        snprintf(nt, notes_size, "%s%ssynthetic; wheels: %s", r->notes ? r->notes : "",
                  r->notes ? "; " : "", r->wheels_text);
-        yq(f, notes);
-        fputc('\n', f);
+        runs[i].name = r->name;
+        runs[i].csv_path = r->file;
+        runs[i].date = r->date;
+        runs[i].months_since_reprofiling = r->months;
+        runs[i].zone = r->zone;
+        runs[i].notes = nt;
     }
-    return done_writing(ctx, f);
+    pw_campaign_spec spec;
+    pw_campaign_spec_init(&spec);
+    spec.comment = comment;
+    spec.name = sy->name;
+    spec.description = sy->description;
+    spec.vehicle_name = sy->vehicle_name ? sy->vehicle_name : pw_model_name(sy->model);
+    spec.wheel_diameter_m = sy->wheel_diameter;
+    spec.time_column = "time_s";
+    spec.speed_column = "speed_kmh";
+    spec.speed_unit = "km/h";
+    spec.channels = ch;
+    spec.n_channels = sy->n_ch;
+    spec.runs = runs;
+    spec.n_runs = sy->n_runs;
+    st = pw_campaign_save(ctx, &spec, f);
+done:
+    pw_free(ctx, ch);
+    pw_free(ctx, runs);
+    pw_free(ctx, notes);
+    pw_free(ctx, comment);
+    return st;
 }
 
 pw_status pw_synth_write_settings(pw_context *ctx, const pw_synth *sy, FILE *f)

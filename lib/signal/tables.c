@@ -235,24 +235,26 @@ pw_status pw_ride_table_write(pw_context *ctx, FILE *f, const pw_campaign *campa
 
 pw_status pw_peaks_table_write(pw_context *ctx, FILE *f, const pw_peak_set *sets, size_t n_sets)
 {
-    (void)ctx;
-    fprintf(f, "run,channel,frequency_hz,psd,prominence_db,damping_ratio,level_db,bandwidth_hz,"
-               "f_low_hz,f_high_hz,half_power_sides\n");
-    for (size_t i = 0; i < n_sets; i++) {
+    /* The peak CSV has one owner, lib/io's pw_peak_table (the reader calibrations use): the
+     * sets are rows of such a table. */
+    pw_peak_table *t = NULL;
+    pw_status st = pw_peak_table_create(ctx, &t);
+    for (size_t i = 0; st == PW_OK && i < n_sets; i++) {
         const pw_peak_set *sp = &sets[i];
-        for (size_t k = 0; k < sp->n_peaks; k++) {
+        for (size_t k = 0; st == PW_OK && k < sp->n_peaks; k++) {
             const pw_peak *p = &sp->peaks[k];
-            fprintf(f, "%s,%s,%.10g,%.10g,%.10g", sp->run, sp->channel, p->frequency_hz, p->psd,
-                    p->prominence_db);
-            csv_num(f, p->damping_ratio);
-            fprintf(f, ",%.10g", p->level_db);
-            csv_num(f, p->bandwidth_hz);
-            csv_num(f, p->f_low_hz);
-            csv_num(f, p->f_high_hz);
-            fprintf(f, ",%d\n", p->half_power_sides);
+            pw_peak_row row = {sp->run,      sp->channel,        p->frequency_hz,
+                               p->psd,       p->prominence_db,   p->damping_ratio,
+                               p->level_db,  p->bandwidth_hz,    p->f_low_hz,
+                               p->f_high_hz, p->half_power_sides};
+            st = pw_peak_table_add(t, &row);
         }
     }
-    return PW_OK;
+    if (st == PW_OK) {
+        st = pw_peak_table_save(ctx, t, f);
+    }
+    pw_peak_table_destroy(t);
+    return st;
 }
 
 pw_status pw_peaks_growth_write(pw_context *ctx, FILE *f, const pw_peak_set *sets,

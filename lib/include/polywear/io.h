@@ -1,10 +1,12 @@
 /*
- * polywear/io.h — campaign description (YAML), streaming CSV ingest with documented repairs,
- * small-table CSV loading, atomic output files.
+ * polywear/io.h — one owner per file format: campaign description (YAML, load and save),
+ * streaming CSV ingest with documented repairs, small-table CSV loading, wheel profiles, peak
+ * tables, PSD table settings, atomic output files.
  *
- * Units: everything handed out is SI (accelerations m/s^2, speed m/s, time s); the units
- * written in the files (g, mg, km/h, ...) are converted here, once. See docs/campaign.md for
- * the YAML schema and docs/ingest.md for the repair policy.
+ * Units: everything handed out is SI (accelerations m/s^2, speed m/s, time s, angles rad,
+ * radius deviations m); the units written in the files (g, mg, km/h, deg, mm, um, ...) are
+ * converted here, once. See docs/campaign.md for the YAML schema, docs/ingest.md for the
+ * repair policy and docs/formats.md for the other formats.
  */
 #ifndef POLYWEAR_IO_H
 #define POLYWEAR_IO_H
@@ -59,6 +61,7 @@ typedef struct {
     const char *date;                /* ISO date as written ("2026-03-14"), "" if not given */
     double months_since_reprofiling; /* [months] >= 0, NaN if not given */
     const char *zone;                /* test zone / line section, "" if not given */
+    const char *notes;               /* free text, "" if not given */
 } pw_run_info;
 
 typedef struct pw_campaign pw_campaign;
@@ -102,6 +105,40 @@ int pw_campaign_has_speed(const pw_campaign *campaign);
 /* Nominal wheel diameter from the campaign's vehicle block [m], NaN if not given. */
 double pw_campaign_wheel_diameter(const pw_campaign *campaign);
 
+/* ---- Campaign description: writing ------------------------------------------------------
+ *
+ * The counterpart of pw_campaign_load: everything a campaign YAML says, written in the schema
+ * of docs/campaign.md, so that pw_campaign_load reads back the same names, units, locations,
+ * directions, runs and numbers (to the 10 significant digits written). Free text (names,
+ * columns, files, dates, zones, notes, positions) is written double-quoted; the time and
+ * speed columns, units and the location/direction words plain when they are plain words. */
+typedef struct {
+    const char *comment;             /* leading comment block (lines without the '#'), NULL: none */
+    const char *name;                /* campaign name, NULL or "": omitted */
+    const char *description;         /* NULL or "": omitted */
+    const char *vehicle_name;        /* vehicle.name, NULL or "": omitted */
+    double wheel_diameter_m;         /* [m] vehicle.wheel_diameter_m, 0.1..3, NaN: omitted */
+    const char *time_column;         /* time column [s] of the run CSVs; NULL: fs_hz */
+    double fs_hz;                    /* [Hz] > 0, uniform rate when time_column is NULL */
+    const char *speed_column;        /* speed column, NULL: no speed block */
+    const char *speed_unit;          /* unit of the speed column: "km/h" or "m/s" */
+    const pw_channel_info *channels; /* n_channels >= 1 (to_si is not written: the unit says
+                                        it); position "" or NULL: omitted */
+    size_t n_channels;
+    const pw_run_info *runs; /* n_runs >= 1; csv_path is written as given (relative to the
+                                YAML's folder); date, zone, notes "" or NULL and months NaN:
+                                omitted */
+    size_t n_runs;
+} pw_campaign_spec;
+
+/* Zeroes, NaN diameter and fs_hz. */
+void pw_campaign_spec_init(pw_campaign_spec *spec);
+
+/* Write the campaign YAML to f. PW_EINVAL (nothing written) without channels or runs, without
+ * a time base, with an unknown acceleration or speed unit or a diameter out of range; PW_EIO
+ * on a write error. */
+pw_status pw_campaign_save(pw_context *ctx, const pw_campaign_spec *spec, FILE *f);
+
 /* ---- Streaming run reader -------------------------------------------------------------- */
 
 /* What ingest repaired or noticed in one run; complete after the reader reached the end. */
@@ -120,7 +157,7 @@ typedef struct {
     int had_bom;                         /* the file started with a UTF-8 byte-order mark */
     int had_units_row;                   /* a second header row of units was found and used */
     char delimiter;                      /* field delimiter used */
-    /* Additions (io engineer): */
+    /* Repair and resampling counts: */
     size_t frames_interpolated; /* frames interpolated because no row was within
                                    jitter_tolerance*T of the grid time (gaps excluded) */
     size_t frames_gap_filled;   /* frames interpolated inside bridged time gaps */
@@ -265,6 +302,167 @@ const char *pw_table_column_name(const pw_table *table, size_t column);
 /* Column values (rows() of them), or NULL with PW_EDATA + did-you-mean when absent. */
 const double *pw_table_column(pw_context *ctx, const pw_table *table, const char *name);
 
+/* ---- Wheel circumferential profile (out-of-roundness) --------------------------------------
+ *
+ * Radius deviation r(θ) of a wheel's running circle over one revolution, in SI: angles [rad],
+ * deviations [m], plus the nominal diameter [m] and where the profile came from. A profile is
+ * either uniform (θ_k = 2π k / n, k = 0..n-1: a grid made here, or a file written that way)
+ * or the samples of a measurement as read (any strictly increasing angles; the roughness
+ * analysis resamples those onto its grid, docs/roughness.md).
+ *
+ * File format (docs/formats.md): CSV with a header row, one angle column and one deviation
+ * column, named with their unit:
+ *   angle:     angle_deg [°], angle_rad [rad] or arc_m [m of arc along the tread, θ = 2 s / D]
+ *   deviation: deviation_mm [mm], deviation_um [µm] or deviation_m [m]
+ * Other columns are ignored; the first angle and the first deviation column count. Comment
+ * lines (#), blank lines, a units row, BOM, CRLF and the delimiters , ; TAB | are accepted as
+ * for every polywear table. */
+
+typedef struct pw_wheel_profile pw_wheel_profile;
+
+/* A uniform profile of n points (θ_k = 2π k / n, deviations 0, to be filled through
+ * pw_wheel_profile_deviations_mut).
+ *   n          : grid points, 8 <= n <= 10^8
+ *   diameter_m : nominal wheel diameter [m], > 0, or NaN when unknown
+ *   source     : provenance text ("polygon list", a file name, ...), NULL: "" */
+pw_status pw_wheel_profile_create(pw_context *ctx, size_t n, double diameter_m, const char *source,
+                                  pw_wheel_profile **out);
+
+/* Load a profile CSV (format above), converting to SI once. The samples are kept as read.
+ *   diameter_m : nominal wheel diameter [m], > 0; needed for an arc_m column (PW_EINVAL
+ *                without), else stored as given (NaN: unknown)
+ * Errors, located FILE:LINE:COL with the column name as field: PW_ENOENT/PW_EIO (file),
+ * PW_EDATA for a non-numeric or missing cell, a row of the wrong length, a header without an
+ * angle or a deviation column ("the header needs ..." at 1:1 of the header), an angle_* or
+ * deviation_* column with an unknown unit (at its header cell), fewer than 8 points, angles
+ * that do not increase strictly (at the offending cell). */
+pw_status pw_wheel_profile_load(pw_context *ctx, const char *path, double diameter_m,
+                                pw_wheel_profile **out);
+
+/* Write the profile as CSV: a comment line with the provenance and the nominal diameter, the
+ * header angle_rad,deviation_m and one row per sample with 17 significant digits, so that
+ * pw_wheel_profile_load gives back the same doubles. PW_EIO on a write error. */
+pw_status pw_wheel_profile_save(pw_context *ctx, const pw_wheel_profile *profile, FILE *f);
+
+/* NULL is a no-op. */
+void pw_wheel_profile_destroy(pw_wheel_profile *profile);
+
+size_t pw_wheel_profile_size(const pw_wheel_profile *profile);
+const double *pw_wheel_profile_angles(const pw_wheel_profile *profile);     /* [rad] */
+const double *pw_wheel_profile_deviations(const pw_wheel_profile *profile); /* [m] */
+double *pw_wheel_profile_deviations_mut(pw_wheel_profile *profile);         /* [m] */
+/* 1 when θ_k = 2π k / n exactly (made by pw_wheel_profile_create, or a file read whose angles
+ * are that grid to the last bit). */
+int pw_wheel_profile_is_uniform(const pw_wheel_profile *profile);
+double pw_wheel_profile_diameter(const pw_wheel_profile *profile); /* [m], NaN if unknown */
+/* Provenance: the file path for a loaded profile, else the text given at creation. */
+const char *pw_wheel_profile_source(const pw_wheel_profile *profile);
+/* Column names as found in the file ("angle_deg", "deviation_mm"); "angle_rad" and
+ * "deviation_m" for a profile made by pw_wheel_profile_create. */
+const char *pw_wheel_profile_angle_column(const pw_wheel_profile *profile);
+const char *pw_wheel_profile_deviation_column(const pw_wheel_profile *profile);
+/* File line of sample i and character column of its angle (angle != 0) or deviation cell;
+ * 0 for a profile not loaded from a file or i out of range. */
+size_t pw_wheel_profile_line(const pw_wheel_profile *profile, size_t i);
+size_t pw_wheel_profile_column(const pw_wheel_profile *profile, size_t i, int angle);
+
+/* Re-locate the context's last error to the profile's file. An analysis of the samples (e.g.
+ * pw_roughness_execute with data_file = the profile's source) reports a bad sample i at line
+ * first_line + i and names the angle or deviation column as field; this rewrites that
+ * location to the sample's real FILE:LINE:COL (comment and blank lines, units row counted).
+ * Other errors are left alone. Returns the context's status. */
+pw_status pw_wheel_profile_locate_error(pw_context *ctx, const pw_wheel_profile *profile,
+                                        size_t first_line);
+
+/* ---- Peak tables (the CSV of `polywear peaks` / `analyze`) --------------------------------
+ *
+ * One row per PSD peak: run,channel,frequency_hz,psd,prominence_db,damping_ratio,level_db,
+ * bandwidth_hz,f_low_hz,f_high_hz,half_power_sides (docs/formats.md, docs/peaks.md). The
+ * loader needs channel and frequency_hz; every other column is optional and may come in any
+ * order; a value not known is written "nan" (read back as NaN, as is an empty cell). */
+
+typedef struct {
+    const char *run;      /* run name, "" when the table has no run column */
+    const char *channel;  /* channel name */
+    double frequency_hz;  /* [Hz] > 0 */
+    double psd;           /* [unit^2/Hz] PSD at the peak, NaN if not given */
+    double prominence_db; /* [dB] >= 0, NaN if not given */
+    double damping_ratio; /* [-] half-power estimate, NaN if not given */
+    double level_db;      /* [dB] 10 log10(psd), NaN if not given */
+    double bandwidth_hz;  /* [Hz] half-power bandwidth, NaN if not given */
+    double f_low_hz;      /* [Hz] lower half-power frequency, NaN if not given */
+    double f_high_hz;     /* [Hz] upper half-power frequency, NaN if not given */
+    int half_power_sides; /* 0, 1 or 2 half-power points found; -1 if not given */
+} pw_peak_row;
+
+typedef struct pw_peak_table pw_peak_table;
+
+/* An empty table to fill with pw_peak_table_add (all columns present). */
+pw_status pw_peak_table_create(pw_context *ctx, pw_peak_table **out);
+/* Append a copy of *row (strings copied). PW_EINVAL for a NULL channel or run. */
+pw_status pw_peak_table_add(pw_peak_table *table, const pw_peak_row *row);
+
+/* Load a peak CSV. Errors, located FILE:LINE:COL with the column as field: PW_ENOENT/PW_EIO,
+ * PW_EDATA for a header without channel or frequency_hz (at 1:1), a row whose field count is
+ * not the header's, a frequency that is not a number > 0 ("bad frequency"), another numeric
+ * cell that is not a number, a half_power_sides that is not 0, 1 or 2. Blank lines are
+ * skipped. */
+pw_status pw_peak_table_load(pw_context *ctx, const char *path, pw_peak_table **out);
+
+/* Write the table with the full header above, numbers with 10 significant digits (%.10g),
+ * "nan" for a value not known. PW_EIO on a write error. */
+pw_status pw_peak_table_save(pw_context *ctx, const pw_peak_table *table, FILE *f);
+
+/* NULL is a no-op. */
+void pw_peak_table_destroy(pw_peak_table *table);
+
+size_t pw_peak_table_size(const pw_peak_table *table);
+const pw_peak_row *pw_peak_table_row(const pw_peak_table *table, size_t i);
+/* 1 when the loaded file had the column (always 1 for a created table). */
+int pw_peak_table_has_column(const pw_peak_table *table, const char *name);
+/* File line of row i and character column of its cell in column `name`; 0 when not known. */
+size_t pw_peak_table_line(const pw_peak_table *table, size_t i);
+size_t pw_peak_table_cell_column(const pw_peak_table *table, size_t i, const char *name);
+/* The file a table was loaded from, "" for a created one. */
+const char *pw_peak_table_path(const pw_peak_table *table);
+
+/* ---- PSD table settings (the sidecar <PSD.csv>.yaml of `polywear psd`) ------------------
+ *
+ * What a PSD table was computed with: sample rate, Welch settings, the runs (name and number
+ * of segments averaged) and the channel units, as `polywear psd` records them next to its
+ * table (docs/outputs.md). `polywear peaks` reads it to name the runs of a plain-column table
+ * and to know each estimate's segment count. */
+
+typedef struct {
+    double fs_hz;        /* [Hz] > 0, sample rate of the measurement */
+    size_t nperseg;      /* [samples] >= 2 */
+    size_t noverlap;     /* [samples] < nperseg */
+    size_t nfft;         /* [samples] >= nperseg */
+    const char *window;  /* "hann" | "hamming" | "boxcar" */
+    const char *average; /* "mean" | "median" */
+    int plain_columns;   /* column_naming "<channel>": one run, runs[0] */
+    size_t n_runs;
+    const char *const *runs; /* run names, in the table's order */
+    const size_t *segments;  /* Welch segments averaged per run */
+    size_t n_channels;
+    const char *const *channels; /* channel names ... */
+    const char *const *units;    /* ... and their units, where the sidecar gives both */
+} pw_psd_settings_info;
+
+typedef struct pw_psd_settings pw_psd_settings;
+
+/* Read the settings YAML `path`.
+ *   resolution_hz : the table's frequency step [Hz] > 0, checked against fs_hz / nfft (a
+ *                   sidecar left from another table is refused); NaN: not checked
+ * Errors (PW_EDATA, located at the YAML node): not a `polywear psd` sidecar, keys missing,
+ * numbers that are not whole or not finite, Welch settings not understood, a run without a
+ * name or segment count, a resolution that is not the table's. PW_ENOENT/PW_EIO for the file. */
+pw_status pw_psd_settings_load(pw_context *ctx, const char *path, double resolution_hz,
+                               pw_psd_settings **out);
+const pw_psd_settings_info *pw_psd_settings_get(const pw_psd_settings *settings);
+/* NULL is a no-op. */
+void pw_psd_settings_destroy(pw_psd_settings *settings);
+
 /* ---- Output files: written to a temporary, renamed into place on commit ------------- */
 
 typedef struct pw_output pw_output;
@@ -275,7 +473,7 @@ FILE *pw_output_file(pw_output *output);
 /* 1 when the output is a regular file written through a temporary; 0 for stdout and for an
  * existing non-regular target (device, FIFO) written in place — no sidecar belongs there. */
 int pw_output_is_regular(const pw_output *output);
-/* Addition: fsync(2) the temporary before the rename on commit (default off: slower, but the
+/* fsync(2) the temporary before the rename on commit (default off: slower, but the
  * file survives a power cut). No effect on stdout. */
 void pw_output_set_fsync(pw_output *output, int enable);
 /* Flush, check for write errors, rename into place. Destroys the object. */
@@ -307,79 +505,6 @@ void pw_output_group_abort(pw_output_group *group);
 /* The file another writer (e.g. pw_plot_create) should produce for this output: the
  * temporary of a regular output, the target itself for a device/FIFO, NULL for stdout. */
 const char *pw_output_write_path(const pw_output *output);
-
-/* ---- YAML document tree (used by the model and calibration loaders) -------------------
- *
- * One document is parsed with libyaml into mappings, sequences and scalars. Every node keeps
- * the 1-based line and column of its first character, so loaders built on it can report
- * `file:line:col` for any value. Anchors and aliases are resolved (an alias is the anchored
- * node itself) and the YAML 1.1 merge key `<<` is honoured by pw_yaml_get(), so a model can
- * declare a template once (`wheelset: &ws {...}`) and reuse it (`<<: *ws`). No libyaml type
- * appears here. */
-
-typedef enum { PW_YAML_SCALAR, PW_YAML_SEQUENCE, PW_YAML_MAPPING } pw_yaml_type_id;
-
-typedef struct pw_yaml_doc pw_yaml_doc;
-typedef struct pw_yaml_node pw_yaml_node;
-
-/* Parse the first document of the file `path`. Syntax errors carry the file, line and column.
- * An empty file gives an empty mapping as root. */
-pw_status pw_yaml_load(pw_context *ctx, const char *path, pw_yaml_doc **out);
-
-/* Parse `len` bytes of YAML text; `name` is used as the file name in error locations. */
-pw_status pw_yaml_load_string(pw_context *ctx, const char *name, const char *text, size_t len,
-                              pw_yaml_doc **out);
-
-/* Free the document and all its nodes. NULL is a no-op. */
-void pw_yaml_destroy(pw_yaml_doc *doc);
-
-/* The file name given at load time (for error locations). */
-const char *pw_yaml_file(const pw_yaml_doc *doc);
-
-const pw_yaml_node *pw_yaml_root(const pw_yaml_doc *doc);
-pw_yaml_type_id pw_yaml_type(const pw_yaml_node *node);
-size_t pw_yaml_line(const pw_yaml_node *node);   /* 1-based */
-size_t pw_yaml_column(const pw_yaml_node *node); /* 1-based */
-
-/* Scalar text (NUL-terminated), or NULL when the node is not a scalar. */
-const char *pw_yaml_scalar(const pw_yaml_node *node);
-
-/* Number of entries of a mapping (pairs, merge keys excluded) or items of a sequence; 0 for a
- * scalar. */
-size_t pw_yaml_size(const pw_yaml_node *node);
-
-/* Sequence item i, or mapping value i (in document order, merge keys excluded). */
-const pw_yaml_node *pw_yaml_item(const pw_yaml_node *node, size_t i);
-
-/* Key (scalar node) of mapping entry i. */
-const pw_yaml_node *pw_yaml_key(const pw_yaml_node *node, size_t i);
-
-/* Value of `key` in a mapping, looking into `<<` merged mappings when the key is not set
- * locally (local keys win); NULL when absent or when node is not a mapping. */
-const pw_yaml_node *pw_yaml_get(const pw_yaml_node *node, const char *key);
-
-/* All keys of a mapping including merged ones, without duplicates, local keys first: writes
- * up to max pointers into keys (key nodes) and returns the total count. */
-size_t pw_yaml_keys(const pw_yaml_node *node, const pw_yaml_node **keys, size_t max);
-
-/* Convert a scalar to a finite double ("1.2e6", ".inf" is rejected). On failure returns
- * PW_EDATA located at the node, naming `field`. */
-pw_status pw_yaml_double(pw_context *ctx, const pw_yaml_doc *doc, const pw_yaml_node *node,
-                         const char *field, double *out);
-
-/* Check that every key of the mapping `node` (merged ones included) is in allowed[0..n-1];
- * otherwise PW_EDATA at the offending key: "unknown key 'kzz' in WHERE (did you mean 'kz'?)".
- * Also fails with PW_EDATA when node is not a mapping. */
-pw_status pw_yaml_check_keys(pw_context *ctx, const pw_yaml_doc *doc, const pw_yaml_node *node,
-                             const char *where, const char *const *allowed, size_t n);
-
-/* Record PW_EDATA (or `code`) at the node's location with a formatted message. */
-pw_status pw_yaml_fail(pw_context *ctx, pw_status code, const pw_yaml_doc *doc,
-                       const pw_yaml_node *node, const char *field, const char *fmt, ...)
-#if defined(__GNUC__) || defined(__clang__)
-    __attribute__((format(printf, 6, 7)))
-#endif
-    ;
 
 #ifdef __cplusplus
 }
