@@ -67,8 +67,13 @@ static void test_round_trip(void)
                          strcmp(r->notes, runs[i].notes) == 0 &&
                          strstr(r->csv_path, runs[i].csv_path) != NULL,
                      "run %zu: %s %s %s %s", i, r->name, r->date, r->zone, r->notes);
-            PW_CHECK_TOL(r->months_since_reprofiling, runs[i].months_since_reprofiling, 0, 0,
-                         "months of run %zu", i);
+            /* A run without months is NaN on both sides: asked for explicitly. */
+            if (isnan(runs[i].months_since_reprofiling)) {
+                PW_CHECK_NAN(r->months_since_reprofiling, "months of run %zu unknown", i);
+            } else {
+                PW_CHECK_TOL(r->months_since_reprofiling, runs[i].months_since_reprofiling, 0, 0,
+                             "months of run %zu", i);
+            }
         }
         pw_campaign_destroy(c);
     }

@@ -153,11 +153,11 @@ static void test_alloc(void)
     int ok = 0, clean = 1;
     for (long k = 0; k < 400 && !ok; k++) {
         pw_context *ctx = pw_context_create();
-        io_counter cnt;
-        io_use_counter(ctx, &cnt, k);
+        pw_test_alloc cnt;
+        pw_test_alloc_use(ctx, &cnt, k, 0);
         pw_peak_table *t = NULL;
         pw_status st = pw_peak_table_load(ctx, p, &t);
-        ok = st == PW_OK && !cnt.failed && pw_peak_table_size(t) == 100;
+        ok = st == PW_OK && cnt.failures == 0 && pw_peak_table_size(t) == 100;
         clean &= st == PW_OK || (st == PW_ENOMEM && !t);
         pw_peak_table_destroy(t);
         clean &= cnt.live == 0;

@@ -266,11 +266,11 @@ static void test_alloc(void)
     int clean = 1, ok = 0;
     for (long k = 0; k < 200 && !ok; k++) {
         pw_context *ctx = pw_context_create();
-        io_counter cnt;
-        io_use_counter(ctx, &cnt, k);
+        pw_test_alloc cnt;
+        pw_test_alloc_use(ctx, &cnt, k, 0);
         pw_wheel_profile *pr = NULL;
         pw_status st = pw_wheel_profile_load(ctx, p, 0.73, &pr);
-        ok = st == PW_OK && !cnt.failed;
+        ok = st == PW_OK && cnt.failures == 0;
         clean &= st == PW_OK ? 1 : (st == PW_ENOMEM && !pr);
         pw_wheel_profile_destroy(pr);
         clean &= cnt.live == 0;

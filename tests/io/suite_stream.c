@@ -417,8 +417,8 @@ static void test_alloc_failures(void)
     int completed = 0;
     for (long k = 0; k < 200 && !completed; k++) {
         pw_context *ctx = pw_context_create();
-        io_counter cnt;
-        io_use_counter(ctx, &cnt, k);
+        pw_test_alloc cnt;
+        pw_test_alloc_use(ctx, &cnt, k, 0);
         pw_stream_config cfg;
         pw_stream_config_init(&cfg);
         cfg.read_ahead = 0;
@@ -432,11 +432,11 @@ static void test_alloc_failures(void)
         st = st == PW_OK ? pw_stream_add_consumer(s, &fns, &rec) : st;
         st = st == PW_OK ? pw_stream_execute(s, c, 0, 0, NULL, 0, NULL) : st;
         pw_stream_destroy(s);
-        PW_CHECK(st == PW_OK || (st == PW_ENOMEM && cnt.failed), "allocation %ld failing: %s (%s)",
-                 k, pw_status_str(st), pw_context_message(ctx));
+        PW_CHECK(st == PW_OK || (st == PW_ENOMEM && (cnt.failures > 0)),
+                 "allocation %ld failing: %s (%s)", k, pw_status_str(st), pw_context_message(ctx));
         PW_CHECK(cnt.live == 0, "allocation %ld failing: %ld blocks leaked", k, cnt.live);
         if (st == PW_OK) {
-            completed = !cnt.failed;
+            completed = !(cnt.failures > 0);
             PW_CHECK(rec.frames == ref.n && rec.mismatches == 0, "frames after recovery");
         }
         pw_context_destroy(ctx);

@@ -11,6 +11,7 @@
 #include "polywear/model.h"
 
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include <complex.h>
 #include <math.h>
@@ -18,28 +19,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* Static load [N] and linearised Hertz stiffness [N/m] of wheel w, from an assembly (the
- * model itself holds no assembly results). NaN if the assembly fails. */
-static double model_wheel_static(pw_context *ctx, const pw_model *m, size_t w, int stiffness)
-{
-    size_t nw = pw_model_wheel_count(m);
-    double load[64], k[64];
-    if (w >= nw || nw > 64 || pw_model_assemble(ctx, m, NULL, NULL, NULL, load, k) != PW_OK) {
-        return NAN;
-    }
-    return stiffness ? k[w] : load[w];
-}
-
-static double model_wheel_load(pw_context *ctx, const pw_model *m, size_t w)
-{
-    return model_wheel_static(ctx, m, w, 0);
-}
-
-static double model_contact_stiffness(pw_context *ctx, const pw_model *m, size_t w)
-{
-    return model_wheel_static(ctx, m, w, 1);
-}
 
 #define PI 3.14159265358979323846
 
@@ -256,6 +235,44 @@ static void test_maxwell(pw_context *ctx)
     pw_model_destroy(m);
 }
 
+/* A flexible mode with a damping ratio and a shape only at a marker nothing is attached to:
+ * decoupled, so its damped eigenvalue is that of m_f q'' + 2 zeta m_f w0 q' + m_f w0^2 q:
+ * damping ratio zeta and damped frequency f0 sqrt(1 - zeta^2), exactly. */
+static void test_flexible_damping(pw_context *ctx)
+{
+    const double mass = 1271.0, mf = 213.0, f0 = 87.3, zeta = 0.0237;
+    char text[1024];
+    snprintf(text, sizeof text,
+             "wheelsets:\n  ws:\n    mass: %.17g\n    dofs: [z]\n    cog: [0, 0, 0.46]\n"
+             "    wheel_radius: 0.46\n    markers: {box: [0, 1.0, 0.46]}\n"
+             "    flexible_modes:\n      bend:\n"
+             "        frequency_hz: %.17g\n        damping_ratio: %.17g\n"
+             "        modal_mass: %.17g\n        shape: {box: [0, 0, 1]}\n",
+             mass, f0, zeta, mf);
+    pw_model *m = load_text(ctx, text);
+    PW_CHECK(m != NULL, "flex damping load");
+    if (!m) {
+        return;
+    }
+    pw_modal *md = run_modal(ctx, m, 1);
+    PW_CHECK(md != NULL, "flex damping modal");
+    const pw_mode *bend = NULL;
+    for (size_t i = 0; md && i < pw_modal_damped_count(md); i++) {
+        const pw_mode *d = pw_modal_damped_mode(md, i);
+        if (strcmp(d->label, "ws.bend") == 0) {
+            bend = d;
+        }
+    }
+    PW_CHECK(bend != NULL, "damped mode ws.bend");
+    if (bend) {
+        PW_CHECK_TOL(bend->damping_ratio, zeta, 1e-10, 0, "flexible-mode damping ratio");
+        PW_CHECK_TOL(bend->frequency_hz, f0 * sqrt(1 - zeta * zeta), 1e-11, 0,
+                     "flexible-mode damped frequency");
+    }
+    pw_modal_destroy(md);
+    pw_model_destroy(m);
+}
+
 /* Wheelset with one flexible mode coupled through its contact-point shape s:
  * K = 2 kn [[1, s], [s, s^2]] + diag(0, mf w0^2), M = diag(m, mf). Also the Hertz stiffness
  * for a given static load against the circular closed form delta = (9N^2/(16 R E*^2))^(1/3). */
@@ -289,7 +306,7 @@ static void test_flexible(pw_context *ctx)
                  pw_modal_mode(md, 0)->label);
         PW_CHECK(strcmp(pw_model_dof_name(m, 1), "ws.bend") == 0, "dof name");
         /* Static load: the wheelset weight on two wheels. */
-        PW_CHECK_TOL(model_wheel_load(ctx, m, 0), 0.5 * mass * 9.80665, 1e-12, 0, "wheel load");
+        PW_CHECK_TOL(pw_test_wheel_load(ctx, m, 0), 0.5 * mass * 9.80665, 1e-12, 0, "wheel load");
     }
     pw_modal_destroy(md);
     pw_model_destroy(m);
@@ -306,7 +323,7 @@ static void test_flexible(pw_context *ctx)
     if (m) {
         double Es = E / (2 * (1 - nu * nu));
         double delta = cbrt(9 * N * N / (16 * R * Es * Es));
-        PW_CHECK_TOL(model_contact_stiffness(ctx, m, 0), 1.5 * N / delta, 1e-10, 0,
+        PW_CHECK_TOL(pw_test_contact_stiffness(ctx, m, 0), 1.5 * N / delta, 1e-10, 0,
                      "Hertz circular k = 3N/(2 delta)");
     }
     pw_model_destroy(m);
@@ -335,7 +352,7 @@ static void test_flexible(pw_context *ctx)
                  young, pois, rr, curv, load, rw);
         m = load_text(ctx, text);
         if (m) {
-            PW_CHECK_TOL(model_contact_stiffness(ctx, m, 0), kref, 1e-9, 0, "Hertz row %d", rows);
+            PW_CHECK_TOL(pw_test_contact_stiffness(ctx, m, 0), kref, 1e-9, 0, "Hertz row %d", rows);
         }
         pw_model_destroy(m);
         rows++;
@@ -506,7 +523,7 @@ static void test_default_model(pw_context *ctx)
     /* Static loads: total weight on 8 wheels. */
     double total = 0;
     for (size_t w = 0; w < 8; w++) {
-        total += model_wheel_load(ctx, m, w);
+        total += pw_test_wheel_load(ctx, m, w);
     }
     PW_CHECK_TOL(total, (28000.0 + 2 * 287.2 + 2 * 1500.0 + 4 * 1100.0) * 9.80665, 1e-10, 0,
                  "sum of wheel loads");
@@ -515,14 +532,14 @@ static void test_default_model(pw_context *ctx)
      * implementation of the same theory, lib/contact). */
     pw_hertz_input hin;
     pw_hertz_input_init(&hin);
-    hin.normal_force = model_wheel_load(ctx, m, 0);
+    hin.normal_force = pw_test_wheel_load(ctx, m, 0);
     hin.wheel_rolling_radius = 0.365;
     hin.rail_crown_radius = 0.3;
     hin.youngs_modulus = 2.1e11;
     hin.poisson_ratio = 0.28;
     pw_hertz_result hz;
     PW_CHECK(pw_hertz_solve(ctx, &hin, &hz) == PW_OK, "pw_hertz_solve");
-    PW_CHECK_TOL(model_contact_stiffness(ctx, m, 0), hz.normal_stiffness, 1e-9, 0,
+    PW_CHECK_TOL(pw_test_contact_stiffness(ctx, m, 0), hz.normal_stiffness, 1e-9, 0,
                  "Hertz: model vs lib/contact");
 
     /* YAML templates: bogie_frame_2 merges bogie_frame_1 (<<: *frame1) and overrides cog. */
@@ -608,9 +625,9 @@ static void test_manchester(pw_context *ctx)
         return;
     }
     for (size_t w = 0; w < 8; w++) {
-        PW_CHECK_TOL(model_wheel_load(ctx, m, w), wheel_load, 1e-10, 0, "Manchester wheel %zu load",
-                     w);
-        PW_CHECK_TOL(model_contact_stiffness(ctx, m, w), k_hertz, 1e-9, 0,
+        PW_CHECK_TOL(pw_test_wheel_load(ctx, m, w), wheel_load, 1e-10, 0,
+                     "Manchester wheel %zu load", w);
+        PW_CHECK_TOL(pw_test_contact_stiffness(ctx, m, w), k_hertz, 1e-9, 0,
                      "Manchester wheel %zu Hertz stiffness", w);
     }
     pw_modal *md = run_modal(ctx, m, 0);
@@ -821,28 +838,6 @@ static void test_errors(pw_context *ctx)
 
 /* Allocation-failure injection: fail the k-th allocation for every k; each must fail
  * cleanly with PW_ENOMEM (leaks show under ASan). */
-typedef struct {
-    long countdown;
-} fail_alloc;
-
-static void *fa_malloc(void *u, size_t n)
-{
-    fail_alloc *f = u;
-    return f->countdown-- == 0 ? NULL : malloc(n);
-}
-
-static void *fa_realloc(void *u, void *p, size_t n)
-{
-    fail_alloc *f = u;
-    return f->countdown-- == 0 ? NULL : realloc(p, n);
-}
-
-static void fa_free(void *u, void *p)
-{
-    (void)u;
-    free(p);
-}
-
 static void test_alloc_failures(void)
 {
     /* With a lumped track section: its parameter block and registry entries fail too. */
@@ -857,9 +852,8 @@ static void test_alloc_failures(void)
     int ok_seen = 0, failures = 0;
     for (long k = 0; k < 2000 && !ok_seen; k++) {
         pw_context *ctx = pw_context_create();
-        fail_alloc fa = {k};
-        pw_allocator al = {fa_malloc, fa_realloc, fa_free, &fa};
-        pw_context_set_allocator(ctx, &al);
+        pw_test_alloc fa;
+        pw_test_alloc_use(ctx, &fa, k, 0);
         pw_model *m = NULL;
         pw_status st = pw_model_load_string(ctx, "a.yaml", text, strlen(text), &m);
         pw_modal *md = NULL;
@@ -871,7 +865,7 @@ static void test_alloc_failures(void)
         }
         if (st == PW_OK) {
             st = pw_modal_execute(md, m);
-            ok_seen = st == PW_OK && fa.countdown >= 0;
+            ok_seen = st == PW_OK && fa.failures == 0;
         }
         if (st != PW_OK) {
             failures++;
@@ -883,6 +877,7 @@ static void test_alloc_failures(void)
         }
         pw_modal_destroy(md);
         pw_model_destroy(m);
+        PW_CHECK(fa.live == 0, "allocation %ld: %ld block(s) leaked", k, fa.live);
         pw_context_destroy(ctx);
     }
     PW_CHECK(ok_seen && failures > 20, "injection reached success after %d failures", failures);
@@ -988,6 +983,7 @@ int main(void)
     test_lever_and_series(ctx);
     test_maxwell(ctx);
     test_flexible(ctx);
+    test_flexible_damping(ctx);
     test_klingel(ctx);
     test_default_model(ctx);
     test_default_stability(ctx);

@@ -13,6 +13,7 @@
  *   - error paths (code and message), allocation-failure injection, no allocation in execute.
  */
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include "polywear/dynamics.h"
 #include "polywear/signal.h"
@@ -55,36 +56,6 @@ static double max_abs(const double *x, size_t n)
         m = fmax(m, fabs(x[i]));
     }
     return m;
-}
-
-/* Counting allocator: every allocation through the context is seen. */
-typedef struct {
-    int countdown; /* fail the allocation with this index (-1: never) */
-    int live, total;
-} alloc_state;
-static void *count_malloc(void *user, size_t size)
-{
-    alloc_state *a = user;
-    if (a->countdown >= 0 && a->countdown-- == 0) {
-        return NULL;
-    }
-    a->live++;
-    a->total++;
-    return malloc(size);
-}
-static void *count_realloc(void *user, void *p, size_t size)
-{
-    alloc_state *a = user;
-    a->total++;
-    return realloc(p, size);
-}
-static void count_free(void *user, void *p)
-{
-    alloc_state *a = user;
-    if (p) {
-        a->live--;
-    }
-    free(p);
 }
 
 /* ---- transforms ---------------------------------------------------------------------------- */
@@ -653,20 +624,19 @@ static void test_alloc(void)
 {
     int failures = 0;
     for (int k = 0; k < 4; k++) {
-        alloc_state st = {k, 0, 0};
-        pw_allocator al = {count_malloc, count_realloc, count_free, &st};
         pw_context *ctx = pw_context_create();
-        pw_context_set_allocator(ctx, &al);
+        pw_test_alloc st;
+        pw_test_alloc_use(ctx, &st, k, 0);
         pw_harmonics *h = NULL;
         pw_status s = pw_harmonics_create(ctx, 100, &h);
         if (s == PW_ENOMEM) {
             failures++;
-            PW_CHECK(h == NULL && st.live == 0, "allocation %d failed: %d blocks leaked", k,
+            PW_CHECK(h == NULL && st.live == 0, "allocation %d failed: %ld blocks leaked", k,
                      st.live);
         } else {
             PW_CHECK(s == PW_OK, "create with countdown %d", k);
             /* Execute never allocates. */
-            int before = st.total;
+            long before = st.calls;
             double r[100], a[51], b[51];
             for (size_t i = 0; i < 100; i++) {
                 r[i] = urand();
@@ -674,9 +644,9 @@ static void test_alloc(void)
             pw_harmonics_forward(h, r, 50, a, b);
             pw_harmonics_inverse(h, a, b, 50, r);
             pw_harmonics_smooth(h, r, 1e-4, 30, r);
-            PW_CHECK(st.total == before, "execute allocated %d blocks", st.total - before);
+            PW_CHECK(st.calls == before, "execute allocated %ld blocks", st.calls - before);
             pw_harmonics_destroy(h);
-            PW_CHECK(st.live == 0, "no leak after destroy: %d", st.live);
+            PW_CHECK(st.live == 0, "no leak after destroy: %ld", st.live);
         }
         pw_context_set_allocator(ctx, NULL);
         pw_context_destroy(ctx);
