@@ -964,7 +964,7 @@ double pw_periodic_spline_eval_d2(const double *y, const double *m, size_t n, do
  * so a harmonic d cos(k θ − φ) is (a_k, b_k) = (d cos φ, d sin φ) (pw_harmonic_rect). b_0 and
  * (even n) b_{n/2} do not contribute. No 1/n factor. A thin layout adapter over
  * pw_harmonics_inverse (same FFTW plan, same numbers); agrees with the direct sum to rounding
- * (tests/dynamics/test_track.c: 1e-12 of the amplitude sum). The planner is not thread-safe:
+ * (tests/dynamics/suite_track.c: 1e-12 of the amplitude sum). The planner is not thread-safe:
  * create plans from one thread at a time (execute may then run in parallel on different
  * objects). */
 typedef struct pw_irfft pw_irfft;
