@@ -82,6 +82,17 @@ add_test(NAME docs_cli_current
          COMMAND sh -c "sh '${PROJECT_SOURCE_DIR}/scripts/gen-cli-doc' '$<TARGET_FILE:polywear>' '${CMAKE_CURRENT_BINARY_DIR}/cli.md' 2>/dev/null && diff -u '${PROJECT_SOURCE_DIR}/docs/cli.md' '${CMAKE_CURRENT_BINARY_DIR}/cli.md'")
 set_tests_properties(docs_cli_current PROPERTIES LABELS cli)
 
+# Every relative link of README.md and docs/*.md resolves inside the repository
+# (scripts/check-doc-links; python3 is installed by scripts/install-deps).
+find_program(PW_PYTHON3 NAMES python3)
+if(PW_PYTHON3)
+  add_test(NAME docs_links COMMAND ${PW_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check-doc-links
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+else()
+  add_test(NAME docs_links COMMAND sh -c "echo 'docs_links: python3 not found (scripts/install-deps installs it)' >&2; exit 1")
+endif()
+set_tests_properties(docs_links PROPERTIES LABELS unit)
+
 # docs/examples/analyze_campaign.c: the tables of `polywear analyze` through the public API
 # only (polywear/ headers, libpolywear), compared with the command's byte for byte.
 add_executable(analyze_campaign ${PROJECT_SOURCE_DIR}/docs/examples/analyze_campaign.c)
