@@ -93,6 +93,15 @@ else()
 endif()
 set_tests_properties(docs_links PROPERTIES LABELS unit)
 
+# Every C source and header the repository tracks is clang-format clean (.clang-format).
+find_program(PW_CLANG_FORMAT NAMES clang-format)
+if(PW_CLANG_FORMAT)
+  add_test(NAME format
+           COMMAND sh -c "git ls-files '*.c' '*.h' | xargs '${PW_CLANG_FORMAT}' --dry-run --Werror"
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(format PROPERTIES LABELS unit)
+endif()
+
 # docs/examples/analyze_campaign.c: the tables of `polywear analyze` through the public API
 # only (polywear/ headers, libpolywear), compared with the command's byte for byte.
 add_executable(analyze_campaign ${PROJECT_SOURCE_DIR}/docs/examples/analyze_campaign.c)

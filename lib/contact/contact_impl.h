@@ -28,7 +28,8 @@ pw_status pw_contact_patch_check(pw_context *ctx, const pw_contact_patch *patch,
 pw_status pw_contact_patch_check_fields(pw_context *ctx, const pw_contact_patch *patch,
                                         const pw_creepage *creep);
 
-/* Frictional power |Fx xi V + Fy eta V + Mz phi V| (the paper's wear law, Eq. 2-4; docs/design.md §8). */
+/* Frictional power |Fx xi V + Fy eta V + Mz phi V| (the paper's wear law, Eq. 2-4; docs/design.md
+ * §8). */
 double pw_contact_power(const pw_creep_result *r, const pw_creepage *creep);
 
 #endif

@@ -22,10 +22,10 @@
  * cos g)); the force N n is then the gradient of the contact potential (2/5) C_H delta^(5/2),
  * so the undamped model conserves energy.
  *
- * Creepages (docs/dynamics.md, docs/design.md §8; Kalker's definition: slip velocity of the wheel relative to the
- * rail over V, in the contact plane), with Omega = V/R0 + beta' (beta the spin perturbation
- * when the wheelset has a pitch DOF) and the contact-point velocity v_c, angular velocity
- * w_c and yaw psi from the rows:
+ * Creepages (docs/dynamics.md, docs/design.md §8; Kalker's definition: slip velocity of the
+ * wheel relative to the rail over V, in the contact plane), with Omega = V/R0 + beta' (beta
+ * the spin perturbation when the wheelset has a pitch DOF) and the contact-point velocity v_c,
+ * angular velocity w_c and yaw psi from the rows:
  *   xi  = (V + v_cx - Omega (R0 + r(theta) +- lambda y)) / V   (rolling radius with local
  *         OOR and the coned-tread difference, + left, - right, y the wheelset lateral DOF;
  *         the rail level z_r is not part of the radius)

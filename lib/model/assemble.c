@@ -12,9 +12,9 @@
  * Wheel-rail normal contact is a linearised Hertz spring, k_H = dN/d delta = 3N/(2 delta)
  * since delta ~ N^(2/3), with the static wheel load N from a static solve of the vertical
  * subsystem (Johnson, Contact Mechanics, 1985, §4.2, eqs. 3.63-3.66, in the form of
- * docs/contact.md, "Hertz normal contact"). Lateral: the gravitational stiffness N*lambda/l0 per wheel of coned wheels
- * (Wickens, Fundamentals of Rail Vehicle Dynamics, 2003, ch. 2). Creep forces are speed
- * dependent and non-symmetric: they are added to the damped problem only (modal.c).
+ * docs/contact.md, "Hertz normal contact"). Lateral: the gravitational stiffness N*lambda/l0 per
+ * wheel of coned wheels (Wickens, Fundamentals of Rail Vehicle Dynamics, 2003, ch. 2). Creep forces
+ * are speed dependent and non-symmetric: they are added to the damped problem only (modal.c).
  */
 #include "model_impl.h"
 
