@@ -109,50 +109,40 @@ static void usage(FILE *f)
         "  --quiet, --verbose, --help, --version\n");
 }
 
-typedef struct {
-    int radius, normal, patch, creepage, force, power, theta, sensors;
-} out_sel;
-
-static int parse_outputs(const char *text, out_sel *o)
+/* --outputs: the groups of the time-history table (pw_sim_table_config). */
+static int parse_outputs(const char *text, unsigned *groups)
 {
-    memset(o, 0, sizeof *o);
+    static const struct {
+        const char *name;
+        unsigned bits;
+    } g[] = {{"all", PW_SIM_TABLE_ALL},           {"radius", PW_SIM_TABLE_RADIUS},
+             {"normal", PW_SIM_TABLE_NORMAL},     {"patch", PW_SIM_TABLE_PATCH},
+             {"creepage", PW_SIM_TABLE_CREEPAGE}, {"force", PW_SIM_TABLE_FORCE},
+             {"power", PW_SIM_TABLE_POWER},       {"theta", PW_SIM_TABLE_THETA},
+             {"sensors", PW_SIM_TABLE_SENSORS}};
+    *groups = 0;
     char buf[256];
     snprintf(buf, sizeof buf, "%s", text);
     for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
-        if (strcmp(tok, "all") == 0) {
-            o->radius = o->normal = o->patch = o->creepage = o->force = o->power = o->theta =
-                o->sensors = 1;
-        } else if (strcmp(tok, "radius") == 0) {
-            o->radius = 1;
-        } else if (strcmp(tok, "normal") == 0) {
-            o->normal = 1;
-        } else if (strcmp(tok, "patch") == 0) {
-            o->patch = 1;
-        } else if (strcmp(tok, "creepage") == 0) {
-            o->creepage = 1;
-        } else if (strcmp(tok, "force") == 0) {
-            o->force = 1;
-        } else if (strcmp(tok, "power") == 0) {
-            o->power = 1;
-        } else if (strcmp(tok, "theta") == 0) {
-            o->theta = 1;
-        } else if (strcmp(tok, "sensors") == 0) {
-            o->sensors = 1;
-        } else {
+        size_t i = 0;
+        while (i < sizeof g / sizeof *g && strcmp(tok, g[i].name) != 0) {
+            i++;
+        }
+        if (i == sizeof g / sizeof *g) {
             return cli_usage_error(CMD,
                                    "option --outputs: unknown group '%s' (radius, normal, patch, "
                                    "creepage, force, power, theta, sensors, all)",
                                    tok);
         }
+        *groups |= g[i].bits;
     }
     return 0;
 }
 
 typedef struct {
+    pw_context *ctx;
     FILE *f;
-    out_sel sel;
-    int rail_y; /* a track irregularity is on: rail_y_m next to rail_z_m */
-    int lumped; /* the model's track is lumped: rail_deflection_m in the radius group */
+    pw_sim_table_config table;
     size_t n_wheels_out;
     size_t wheels[MAX_WHEELS];
     /* plot series */
@@ -167,44 +157,7 @@ typedef struct {
 static pw_status on_sample(void *user, const pw_sim_sample *s)
 {
     run_state *rs = user;
-    FILE *f = rs->f;
-    fprintf(f, "%.10g", s->t);
-    for (size_t i = 0; i < rs->n_wheels_out; i++) {
-        const pw_sim_wheel_sample *w = &s->wheels[rs->wheels[i]];
-        if (rs->sel.theta) {
-            fprintf(f, ",%.10g", w->theta);
-        }
-        if (rs->sel.radius) {
-            fprintf(f, ",%.10g,%.10g", w->radius_dev, w->rail_z);
-            if (rs->rail_y) {
-                fprintf(f, ",%.10g", w->rail_y);
-            }
-            if (rs->lumped) {
-                fprintf(f, ",%.10g", w->rail_deflection);
-            }
-        }
-        if (rs->sel.normal) {
-            fprintf(f, ",%.10g,%.10g", w->normal_force, w->penetration);
-        }
-        if (rs->sel.patch) {
-            fprintf(f, ",%.10g,%.10g", w->a, w->b);
-        }
-        if (rs->sel.creepage) {
-            fprintf(f, ",%.10g,%.10g,%.10g", w->xi, w->eta, w->phi);
-        }
-        if (rs->sel.force) {
-            fprintf(f, ",%.10g,%.10g,%.10g", w->fx, w->fy, w->mz);
-        }
-        if (rs->sel.power) {
-            fprintf(f, ",%.10g,%.10g,%.10g,%.10g", w->power, w->power_x, w->power_y, w->power_spin);
-        }
-    }
-    if (rs->sel.sensors) {
-        for (size_t i = 0; i < s->n_sensors; i++) {
-            fprintf(f, ",%.10g", s->sensor_acc[i]);
-        }
-    }
-    fputc('\n', f);
+    pw_status st = pw_sim_table_write_row(rs->ctx, rs->f, &rs->table, s);
     if (rs->want_plot && rs->n < rs->cap) {
         const pw_sim_wheel_sample *w = &s->wheels[rs->wheels[0]];
         rs->t[rs->n] = s->t;
@@ -214,99 +167,22 @@ static pw_status on_sample(void *user, const pw_sim_sample *s)
         rs->acc[rs->n] = s->n_sensors ? s->sensor_acc[rs->plot_sensor] : 0.0;
         rs->n++;
     }
-    return ferror(f) ? PW_EIO : PW_OK;
+    return st;
 }
 
-static void write_header(FILE *f, const pw_model *m, const run_state *rs, size_t n_wheels)
-{
-    fprintf(f, "time_s");
-    for (size_t i = 0; i < rs->n_wheels_out; i++) {
-        size_t w = rs->wheels[i];
-        char p[160];
-        /* Wheelsets are the last bodies, in file order. */
-        size_t b = pw_model_body_count(m) - n_wheels / 2 + w / 2;
-        snprintf(p, sizeof p, "%s_%s", pw_model_body_name(m, b), w % 2 ? "right" : "left");
-        if (rs->sel.theta) {
-            fprintf(f, ",%s_theta_rad", p);
-        }
-        if (rs->sel.radius) {
-            fprintf(f, ",%s_radius_dev_m,%s_rail_z_m", p, p);
-            if (rs->rail_y) {
-                fprintf(f, ",%s_rail_y_m", p);
-            }
-            if (rs->lumped) {
-                fprintf(f, ",%s_rail_deflection_m", p);
-            }
-        }
-        if (rs->sel.normal) {
-            fprintf(f, ",%s_normal_force_n,%s_penetration_m", p, p);
-        }
-        if (rs->sel.patch) {
-            fprintf(f, ",%s_a_m,%s_b_m", p, p);
-        }
-        if (rs->sel.creepage) {
-            fprintf(f, ",%s_xi,%s_eta,%s_phi_1_per_m", p, p, p);
-        }
-        if (rs->sel.force) {
-            fprintf(f, ",%s_fx_n,%s_fy_n,%s_mz_nm", p, p, p);
-        }
-        if (rs->sel.power) {
-            fprintf(f, ",%s_power_w,%s_power_x_w,%s_power_y_w,%s_power_spin_w", p, p, p, p);
-        }
-    }
-    if (rs->sel.sensors) {
-        for (size_t i = 0; i < pw_model_sensor_count(m); i++) {
-            fprintf(f, ",%s_acc_m_s2", pw_model_sensor_name(m, i));
-        }
-    }
-    fputc('\n', f);
-}
-
-/* Measured OOR file -> uniform grid of its first `harmonics` orders (mean removed). */
+/* Measured OOR file -> its first `harmonics` orders added to the grid (mean removed). */
 static int load_profile(pw_context *ctx, const char *path, size_t harmonics, double diameter,
                         double *grid, size_t n_grid, double *depth_out)
 {
     pw_wheel_profile *prof = NULL;
-    if (pw_wheel_profile_load(ctx, path, diameter, &prof) != PW_OK) {
-        return cli_report(ctx);
-    }
-    size_t n = pw_wheel_profile_size(prof);
-    const double *th = pw_wheel_profile_angles(prof), *dv = pw_wheel_profile_deviations(prof);
-    pw_roughness_order *ord = calloc(harmonics, sizeof *ord);
-    int rc = 0;
-    if (!ord) {
-        rc = CLI_EX_SOFTWARE;
-        goto done;
-    }
-    pw_roughness_config rc_cfg;
-    pw_roughness_config_init(&rc_cfg);
-    rc_cfg.wheel_diameter_m = diameter;
-    rc_cfg.data_file = path;
-    rc_cfg.angle_field = pw_wheel_profile_angle_column(prof);
-    rc_cfg.deviation_field = pw_wheel_profile_deviation_column(prof);
-    /* Orders above the input's resolution do not exist: keep at most (n - 1)/2. */
-    rc_cfg.max_order = n >= 3 && harmonics > (n - 1) / 2 ? (n - 1) / 2 : harmonics;
-    pw_roughness *ra = NULL;
     pw_roughness_summary sum;
-    if (pw_roughness_create(ctx, &rc_cfg, n < 8 ? 8 : n, &ra) != PW_OK ||
-        pw_roughness_execute(ra, th, dv, n, ord, harmonics, &sum) != PW_OK) {
-        pw_wheel_profile_locate_error(ctx, prof, rc_cfg.first_line);
+    int rc = 0;
+    if (pw_wheel_profile_load(ctx, path, diameter, &prof) != PW_OK ||
+        pw_sim_profile_from_wheel(ctx, prof, diameter, harmonics, n_grid, grid, &sum) != PW_OK) {
         rc = cli_report(ctx);
-        pw_roughness_destroy(ra);
-        goto done;
+    } else {
+        *depth_out = sum.depth_m;
     }
-    pw_roughness_destroy(ra);
-    for (size_t k = 0; k < n_grid; k++) {
-        double x = 2.0 * PI_ * (double)k / (double)n_grid, r = 0.0;
-        for (size_t i = 0; i < sum.n_orders; i++) {
-            r += ord[i].a_m * cos((double)ord[i].order * x) +
-                 ord[i].b_m * sin((double)ord[i].order * x);
-        }
-        grid[k] += r;
-    }
-    *depth_out = sum.depth_m;
-done:
-    free(ord);
     pw_wheel_profile_destroy(prof);
     return rc;
 }
@@ -434,7 +310,7 @@ int cmd_simulate(int argc, char **argv)
     cli_sim_init(&sim_opts, CMD, &cfg);
     run_state rs;
     memset(&rs, 0, sizeof rs);
-    parse_outputs("all", &rs.sel);
+    pw_sim_table_config_init(&rs.table);
     rs.n_wheels_out = 2;
     rs.wheels[0] = 0;
     rs.wheels[1] = 1;
@@ -545,7 +421,7 @@ int cmd_simulate(int argc, char **argv)
             break;
         }
         case OPT_OUTPUTS:
-            rc = parse_outputs(optarg, &rs.sel);
+            rc = parse_outputs(optarg, &rs.table.groups);
             break;
         case OPT_WHEELS:
             rc = parse_wheels(optarg, &rs);
@@ -642,13 +518,13 @@ int cmd_simulate(int argc, char **argv)
     pw_output *out = NULL;
     double *grid = NULL;
     double profile_depth = 0.0;
-    rs.rail_y = cfg.track.av > 0;
+    rs.table.rail_y = cfg.track.av > 0;
     if (pw_model_load(ctx, model_path, &model) != PW_OK) {
         rc = cli_report(ctx);
         goto done;
     }
     pw_model_track(model, &track_model);
-    rs.lumped = track_model.type == PW_TRACK_MODEL_LUMPED;
+    rs.table.rail_deflection = track_model.type == PW_TRACK_MODEL_LUMPED;
     /* Output the samples straight from the callback: nothing is buffered. */
     if (pw_sim_create(ctx, model, &cfg, &sim) != PW_OK) {
         rc = cli_report(ctx);
@@ -720,7 +596,14 @@ int cmd_simulate(int argc, char **argv)
         goto done;
     }
     rs.f = pw_output_file(out);
-    write_header(rs.f, model, &rs, nw);
+    rs.ctx = ctx;
+    rs.table.wheels = rs.wheels;
+    rs.table.n_wheels = rs.n_wheels_out;
+    if (pw_sim_table_write_header(ctx, rs.f, model, &rs.table) != PW_OK) {
+        fprintf(stderr, "polywear: %s: error: write failed\n", out_path);
+        rc = CLI_EX_IOERR;
+        goto done;
+    }
     pw_sim_set_sample_fn(sim, on_sample, &rs);
     const int chunks = 20; /* progress steps */
     for (int k = 1; k <= chunks; k++) {

@@ -168,6 +168,7 @@ static int is_carbody(const pw_model *m, const pw_sweep *s, size_t i)
 }
 
 typedef struct {
+    pw_context *ctx;
     FILE *f;
     double *speed_kmh, *wz, *rms, *power; /* series for the plot: n_speeds x ... */
     size_t n_sensors, n_wheels, n_speeds;
@@ -178,26 +179,7 @@ static pw_status on_point(void *user, const pw_sweep_point *pt)
     run_state *rs = user;
     FILE *f = rs->f;
     size_t i = pt->index;
-    cli_num(f, pt->speed_mps * 3.6);
-    cli_csv_num(f, pt->speed_mps);
-    cli_csv_num(f, pt->excitation_hz);
-    cli_csv_num(f, pt->averaging_s);
-    for (size_t k = 0; k < pt->n_sensors; k++) {
-        cli_csv_num(f, pt->wz[k]);
-    }
-    for (size_t k = 0; k < pt->n_sensors; k++) {
-        cli_csv_num(f, pt->rms[k]);
-    }
-    for (size_t w = 0; w < pt->n_wheels; w++) {
-        const pw_sweep_wheel_result *r = &pt->wheels[w];
-        cli_csv_num(f, r->mean_power);
-        cli_csv_num(f, r->mean_power_x);
-        cli_csv_num(f, r->mean_power_y);
-        cli_csv_num(f, r->mean_power_spin);
-        cli_csv_num(f, r->max_normal_force);
-        cli_csv_num(f, r->min_normal_force);
-    }
-    fputc('\n', f);
+    pw_status st = pw_sweep_table_write_row(rs->ctx, f, pt);
     rs->speed_kmh[i] = pt->speed_mps * 3.6;
     for (size_t k = 0; k < pt->n_sensors; k++) {
         rs->wz[k * rs->n_speeds + i] = pt->wz[k];
@@ -207,7 +189,7 @@ static pw_status on_point(void *user, const pw_sweep_point *pt)
         rs->power[w * rs->n_speeds + i] = pt->wheels[w].mean_power;
     }
     cli_progress("sweep", (double)(i + 1), (double)rs->n_speeds);
-    return ferror(f) ? PW_EIO : PW_OK;
+    return st;
 }
 
 typedef struct {
@@ -353,24 +335,6 @@ static int write_plot(pw_context *ctx, const char *path, const pw_model *m, cons
     }
     pw_plot_destroy(pl);
     return cli_plot_close(ctx, member, st == PW_OK ? 0 : cli_report(ctx));
-}
-
-static void write_header(FILE *f, const pw_model *m, size_t n_sensors, size_t n_wheels)
-{
-    fprintf(f, "speed_kmh,speed_mps,excitation_hz,averaging_s");
-    for (size_t k = 0; k < n_sensors; k++) {
-        fprintf(f, ",%s_wz", pw_model_sensor_name(m, k));
-    }
-    for (size_t k = 0; k < n_sensors; k++) {
-        fprintf(f, ",%s_rms_m_s2", pw_model_sensor_name(m, k));
-    }
-    for (size_t w = 0; w < n_wheels; w++) {
-        fprintf(f,
-                ",wheel%zu_power_w,wheel%zu_power_x_w,wheel%zu_power_y_w,wheel%zu_power_spin_w,"
-                "wheel%zu_normal_max_n,wheel%zu_normal_min_n",
-                w, w, w, w, w, w);
-    }
-    fputc('\n', f);
 }
 
 int cmd_sweep(int argc, char **argv)
@@ -559,7 +523,12 @@ int cmd_sweep(int argc, char **argv)
         goto done;
     }
     rs.f = pw_output_file(out);
-    write_header(rs.f, model, rs.n_sensors, rs.n_wheels);
+    rs.ctx = ctx;
+    if (pw_sweep_table_write_header(ctx, rs.f, model, sw) != PW_OK) {
+        fprintf(stderr, "polywear: %s: error: write failed\n", out_path);
+        rc = CLI_EX_IOERR;
+        goto done;
+    }
     pw_sweep_set_point_fn(sw, on_point, &rs);
     pw_status st = pw_sweep_run(sw);
     cli_progress_end();

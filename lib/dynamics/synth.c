@@ -585,42 +585,7 @@ static pw_status add_oor(loader *L, const pw_yaml_node *node, const char *path, 
         }
         return st;
     }
-    size_t n = pw_wheel_profile_size(prof);
-    const double *th = pw_wheel_profile_angles(prof), *dv = pw_wheel_profile_deviations(prof);
-    pw_roughness *ra = NULL;
-    pw_roughness_order *ord = pw_calloc(ctx, harmonics, sizeof *ord);
-    if (!ord) {
-        st = PW_ENOMEM;
-        goto done;
-    }
-    pw_roughness_config rc;
-    pw_roughness_config_init(&rc);
-    rc.wheel_diameter_m = L->sy->wheel_diameter;
-    rc.data_file = full;
-    rc.angle_field = pw_wheel_profile_angle_column(prof);
-    rc.deviation_field = pw_wheel_profile_deviation_column(prof);
-    rc.max_order = harmonics > (n - 1) / 2 ? (n - 1) / 2 : harmonics;
-    if (2 * rc.max_order >= n_grid) {
-        rc.max_order = (n_grid - 1) / 2;
-    }
-    pw_roughness_summary sum;
-    st = pw_roughness_create(ctx, &rc, n, &ra);
-    st = st ? st : pw_roughness_execute(ra, th, dv, n, ord, harmonics, &sum);
-    if (st != PW_OK) {
-        st = pw_wheel_profile_locate_error(ctx, prof, rc.first_line);
-        goto done;
-    }
-    for (size_t k = 0; k < n_grid; k++) {
-        double x = 2.0 * PW_PI * (double)k / (double)n_grid, r = 0.0;
-        for (size_t i = 0; i < sum.n_orders; i++) {
-            r += ord[i].a_m * cos((double)ord[i].order * x) +
-                 ord[i].b_m * sin((double)ord[i].order * x);
-        }
-        grid[k] += r;
-    }
-done:
-    pw_roughness_destroy(ra);
-    pw_free(ctx, ord);
+    st = pw_sim_profile_from_wheel(ctx, prof, L->sy->wheel_diameter, harmonics, n_grid, grid, NULL);
     pw_wheel_profile_destroy(prof);
     return st;
 }

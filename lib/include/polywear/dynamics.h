@@ -53,6 +53,25 @@ typedef struct {
 pw_status pw_polygon_profile(pw_context *ctx, const pw_polygon *terms, size_t n_terms,
                              size_t n_points, double *radius_dev);
 
+/* A measured wheel profile (pw_wheel_profile, polywear/io.h) on the simulation grid: its
+ * harmonics 1..max_order from pw_roughness (an input whose angles are not the uniform grid is
+ * resampled onto one by the periodic spline; mean removed), each ADDED to
+ * radius_dev[k] at theta_k = 2 pi k / n_points by pw_harmonic_add(n_points, order, d_n, phi_n),
+ * the synthesis of pw_polygon_profile, so polygon terms and a measured profile add on one grid.
+ *   profile    : loaded or made profile (its source names the file in error messages)
+ *   diameter_m : nominal wheel diameter D [m] > 0 (the wavelengths pi D / n of the analysis)
+ *   max_order  : highest order kept, >= 1; fewer when the input has fewer than
+ *                2 max_order + 1 points ((n - 1)/2) or the grid cannot carry it
+ *                ((n_points - 1)/2)
+ *   n_points   : grid points >= 8; radius_dev [m] has n_points values, added to
+ *   summary    : NULL or the analysis summary (depth_m = (max - min)/2 of the input on the
+ *                analysis grid, n_orders = orders added)
+ * A bad sample (not closing, not one revolution) is reported at its file line and column
+ * (pw_wheel_profile_locate_error). PW_EINVAL for NULL arrays, max_order 0 or n_points < 8. */
+pw_status pw_sim_profile_from_wheel(pw_context *ctx, const pw_wheel_profile *profile,
+                                    double diameter_m, size_t max_order, size_t n_points,
+                                    double *radius_dev, pw_roughness_summary *summary);
+
 /* ==== Simulation ========================================================================= */
 
 typedef enum {
@@ -394,6 +413,50 @@ void pw_sim_get_stats(const pw_sim *sim, pw_sim_stats *stats);
 
 void pw_sim_destroy(pw_sim *sim);
 
+/* ---- The time-history table (`polywear simulate`; lib/dynamics/tables.c) ----------------
+ * CSV, header row, then one row per sample, numbers %.10g. Columns: time_s [s], then for
+ * each selected wheel, P = <wheelset body>_left|right (wheel w on the model's wheelset w/2,
+ * left for even w), the groups in this order:
+ *   THETA     P_theta_rad [rad]
+ *   RADIUS    P_radius_dev_m [m], P_rail_z_m [m], with rail_y P_rail_y_m [m], with
+ *             rail_deflection P_rail_deflection_m [m]
+ *   NORMAL    P_normal_force_n [N], P_penetration_m [m]
+ *   PATCH     P_a_m, P_b_m [m]
+ *   CREEPAGE  P_xi [1], P_eta [1], P_phi_1_per_m [1/m]
+ *   FORCE     P_fx_n, P_fy_n [N], P_mz_nm [N m]
+ *   POWER     P_power_w, P_power_x_w, P_power_y_w, P_power_spin_w [W]
+ * and finally, with SENSORS, <sensor>_acc_m_s2 [m/s^2] for every model sensor (the fields of
+ * pw_sim_wheel_sample and pw_sim_sample). */
+#define PW_SIM_TABLE_THETA    0x01u
+#define PW_SIM_TABLE_RADIUS   0x02u
+#define PW_SIM_TABLE_NORMAL   0x04u
+#define PW_SIM_TABLE_PATCH    0x08u
+#define PW_SIM_TABLE_CREEPAGE 0x10u
+#define PW_SIM_TABLE_FORCE    0x20u
+#define PW_SIM_TABLE_POWER    0x40u
+#define PW_SIM_TABLE_SENSORS  0x80u
+#define PW_SIM_TABLE_ALL      0xffu
+
+typedef struct {
+    unsigned groups;      /* PW_SIM_TABLE_* bits; default PW_SIM_TABLE_ALL */
+    const size_t *wheels; /* n_wheels wheel indices (< pw_model_wheel_count), in column order */
+    size_t n_wheels;      /* default 0 (no wheel columns) */
+    int rail_y;           /* 1: the RADIUS group has rail_y_m (a track irregularity is on);
+                             default 0 */
+    int rail_deflection;  /* 1: the RADIUS group has rail_deflection_m (lumped track); default
+                             0 */
+} pw_sim_table_config;
+
+void pw_sim_table_config_init(pw_sim_table_config *cfg);
+
+/* Header line for `model` (body and sensor names) and the row of one sample (e.g. from the
+ * sample callback). PW_EINVAL for NULL arguments or a wheel out of range, PW_EIO when the
+ * stream reports an error. */
+pw_status pw_sim_table_write_header(pw_context *ctx, FILE *f, const pw_model *model,
+                                    const pw_sim_table_config *cfg);
+pw_status pw_sim_table_write_row(pw_context *ctx, FILE *f, const pw_sim_table_config *cfg,
+                                 const pw_sim_sample *sample);
+
 /* ==== Track irregularity (lib/dynamics/track.c, docs/dynamics.md "Track irregularity") ==== */
 /* German track-irregularity spectra (one-sided, Omega in rad/m; as tabulated in Zhai,
  * Vehicle-Track Coupled Dynamics, Springer 2020, "German high-speed track spectra"):
@@ -645,6 +708,19 @@ const pw_polygon *pw_sweep_dominant(const pw_sweep *sweep, size_t *wheel, double
 pw_status pw_sweep_result(const pw_sweep *sweep, size_t i, pw_sweep_point *point);
 
 void pw_sweep_destroy(pw_sweep *sweep);
+
+/* ---- The per-speed table (`polywear sweep`; lib/dynamics/tables.c) ------------------------
+ * CSV, header row, one row per speed, numbers %.10g ("nan" when not finite):
+ *   speed_kmh [km/h], speed_mps [m/s], excitation_hz [Hz], averaging_s [s],
+ *   <sensor>_wz [1] for every model sensor, then <sensor>_rms_m_s2 [m/s^2] for every sensor,
+ *   then per wheel w: wheelW_power_w, wheelW_power_x_w, wheelW_power_y_w,
+ *   wheelW_power_spin_w [W], wheelW_normal_max_n, wheelW_normal_min_n [N]
+ * (the fields of pw_sweep_point and pw_sweep_wheel_result). The header takes the sensor names
+ * from the model the sweep was made of and the wheel count from the sweep. PW_EINVAL for NULL
+ * arguments, PW_EIO when the stream reports an error. */
+pw_status pw_sweep_table_write_header(pw_context *ctx, FILE *f, const pw_model *model,
+                                      const pw_sweep *sweep);
+pw_status pw_sweep_table_write_row(pw_context *ctx, FILE *f, const pw_sweep_point *point);
 
 #ifdef __cplusplus
 }
