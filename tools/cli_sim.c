@@ -204,3 +204,88 @@ int cli_sim_sidecar(FILE *f, const pw_sim_config *cfg, int with_speed)
     }
     return 0;
 }
+
+/* ---- Options that set several keys at once --------------------------------------------- */
+
+/* --fastsim-grid / --output-fastsim-grid NXxNY: the grid and its bound (the option stands
+ * for the whole grid, so --preset does not change its bound either). */
+static int grid_option(cli_sim *s, int output, const char *oname, const char *text)
+{
+    unsigned long nx = 0, ny = 0;
+    char tail = 0;
+    if (sscanf(text, "%lux%lu%c", &nx, &ny, &tail) != 2 || nx < 1 || ny < 1 || nx > 1000 ||
+        ny > 1000) {
+        return cli_usage_error(s->cmd, "option %s: expected NXxNY (1..1000), got '%s'", oname,
+                               text);
+    }
+    char tx[32], ty[32];
+    snprintf(tx, sizeof tx, "%lu", nx);
+    snprintf(ty, sizeof ty, "%lu", ny);
+    const pw_fastsim_config *fc =
+        output ? &s->cfg->contact.output_fastsim : &s->cfg->contact.fastsim;
+    int rc = cli_sim_set(s, oname, output ? "contact.output_fastsim_nx" : "contact.fastsim_nx", tx);
+    rc =
+        rc ? rc
+           : cli_sim_set(s, oname, output ? "contact.output_fastsim_ny" : "contact.fastsim_ny", ty);
+    return rc ? rc
+              : cli_sim_set(s, oname,
+                            output ? "contact.output_fastsim_bound" : "contact.fastsim_bound",
+                            fc->bound ? "elliptic" : "parabolic");
+}
+
+/* --track-irregularity none|low|high|AV: German spectra, low or high disturbance [m rad], or
+ * A_v with the alignment level of pw_track_german_aa. */
+static int track_option(cli_sim *s, const char *text)
+{
+    const char *o = "--track-irregularity";
+    if (strcmp(text, "none") == 0) {
+        return cli_sim_set(s, o, "track.av", "0");
+    }
+    if (strcmp(text, "low") == 0 || strcmp(text, "high") == 0) {
+        int low = text[0] == 'l';
+        char av[32], aa[32];
+        snprintf(av, sizeof av, "%.17g", low ? PW_TRACK_AV_LOW : PW_TRACK_AV_HIGH);
+        snprintf(aa, sizeof aa, "%.17g", low ? PW_TRACK_AA_LOW : PW_TRACK_AA_HIGH);
+        int rc = cli_sim_set(s, o, "track.av", av);
+        return rc ? rc : cli_sim_set(s, o, "track.aa", aa);
+    }
+    double av = 0;
+    int rc = cli_parse_double(s->cmd, o, text, &av) ? CLI_EX_USAGE : 0;
+    rc = rc ? rc : cli_sim_set(s, o, "track.av", text);
+    return rc ? rc : cli_sim_set(s, o, "track.aa", "auto");
+}
+
+int cli_sim_compound(cli_sim *s, const char *option, const char *text)
+{
+    char oname[64];
+    snprintf(oname, sizeof oname, "--%s", option);
+    if (strcmp(option, "fastsim-grid") == 0 || strcmp(option, "output-fastsim-grid") == 0) {
+        return grid_option(s, option[0] == 'o', oname, text);
+    }
+    if (strcmp(option, "track-irregularity") == 0) {
+        return track_option(s, text);
+    }
+    if (strcmp(option, "track-wavelengths") == 0) {
+        char lo[64], hi[64], tail = 0;
+        if (sscanf(text, "%63[^:]:%63[^:]%c", lo, hi, &tail) != 2) {
+            return cli_usage_error(
+                s->cmd, "option --track-wavelengths: expected MIN_M:MAX_M, got '%s'", text);
+        }
+        int rc = cli_sim_set(s, oname, "track.lambda_min_m", lo);
+        return rc ? rc : cli_sim_set(s, oname, "track.lambda_max_m", hi);
+    }
+    return cli_usage_error(s->cmd, "option %s: not a simulation option", oname);
+}
+
+int cli_sim_alias_set(cli_sim *s, const cli_sim_alias *aliases, size_t n, const char *option,
+                      const char *text)
+{
+    char oname[64];
+    snprintf(oname, sizeof oname, "--%s", option);
+    for (size_t i = 0; i < n; i++) {
+        if (strcmp(aliases[i].option, oname) == 0) {
+            return cli_sim_set(s, oname, aliases[i].key, text);
+        }
+    }
+    return cli_usage_error(s->cmd, "option %s: no setting", oname);
+}

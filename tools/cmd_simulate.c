@@ -170,23 +170,6 @@ static pw_status on_sample(void *user, const pw_sim_sample *s)
     return st;
 }
 
-/* Measured OOR file -> its first `harmonics` orders added to the grid (mean removed). */
-static int load_profile(pw_context *ctx, const char *path, size_t harmonics, double diameter,
-                        double *grid, size_t n_grid, double *depth_out)
-{
-    pw_wheel_profile *prof = NULL;
-    pw_roughness_summary sum;
-    int rc = 0;
-    if (pw_wheel_profile_load(ctx, path, diameter, &prof) != PW_OK ||
-        pw_sim_profile_from_wheel(ctx, prof, diameter, harmonics, n_grid, grid, &sum) != PW_OK) {
-        rc = cli_report(ctx);
-    } else {
-        *depth_out = sum.depth_m;
-    }
-    pw_wheel_profile_destroy(prof);
-    return rc;
-}
-
 static int parse_wheels(const char *text, run_state *rs)
 {
     rs->n_wheels_out = 0;
@@ -378,48 +361,16 @@ int cmd_simulate(int argc, char **argv)
         case OPT_RAMP:
         case OPT_TRACK_COMPONENTS:
         case OPT_TRACK_SEED:
-        case OPT_TRACK_LENGTH: {
+        case OPT_TRACK_LENGTH:
             /* An alias of a table key: the longopts entry names the option. */
-            char oname[64];
-            snprintf(oname, sizeof oname, "--%s", longopts[li].name);
-            const char *key = NULL;
-            for (size_t i = 0; i < sizeof aliases / sizeof *aliases; i++) {
-                if (strcmp(aliases[i].option, oname) == 0) {
-                    key = aliases[i].key;
-                }
-            }
-            rc = key ? cli_sim_set(&sim_opts, oname, key, optarg)
-                     : cli_usage_error(CMD, "option %s: no setting", oname);
+            rc = cli_sim_alias_set(&sim_opts, aliases, sizeof aliases / sizeof *aliases,
+                                   longopts[li].name, optarg);
             break;
-        }
         case OPT_GRID:
-        case OPT_OUT_GRID: {
-            unsigned long nx = 0, ny = 0;
-            char tail = 0;
-            const char *oname = c == OPT_GRID ? "--fastsim-grid" : "--output-fastsim-grid";
-            if (sscanf(optarg, "%lux%lu%c", &nx, &ny, &tail) != 2 || nx < 1 || ny < 1 ||
-                nx > 1000 || ny > 1000) {
-                rc = cli_usage_error(CMD, "option %s: expected NXxNY (1..1000), got '%s'", oname,
-                                     optarg);
-                break;
-            }
-            char tx[32], ty[32];
-            snprintf(tx, sizeof tx, "%lu", nx);
-            snprintf(ty, sizeof ty, "%lu", ny);
-            const char *kx = c == OPT_GRID ? "contact.fastsim_nx" : "contact.output_fastsim_nx";
-            const char *ky = c == OPT_GRID ? "contact.fastsim_ny" : "contact.output_fastsim_ny";
-            rc = cli_sim_set(&sim_opts, oname, kx, tx);
-            rc = rc ? rc : cli_sim_set(&sim_opts, oname, ky, ty);
-            /* The grid option stands for the whole grid, its bound included (--preset). */
-            if (!rc) {
-                rc = cli_sim_set(
-                    &sim_opts, oname,
-                    c == OPT_GRID ? "contact.fastsim_bound" : "contact.output_fastsim_bound",
-                    c == OPT_GRID ? (cfg.contact.fastsim.bound ? "elliptic" : "parabolic")
-                                  : (cfg.contact.output_fastsim.bound ? "elliptic" : "parabolic"));
-            }
+        case OPT_OUT_GRID:
+        case OPT_TRACK_WAVELENGTHS:
+            rc = cli_sim_compound(&sim_opts, longopts[li].name, optarg);
             break;
-        }
         case OPT_OUTPUTS:
             rc = parse_outputs(optarg, &rs.table.groups);
             break;
@@ -431,35 +382,8 @@ int cmd_simulate(int argc, char **argv)
             break;
         case OPT_TRACK:
             track_name = optarg;
-            /* German spectra: low or high disturbance [m rad], or A_v with the alignment
-             * level of pw_track_german_aa. */
-            if (strcmp(optarg, "none") == 0) {
-                rc = cli_sim_set(&sim_opts, "--track-irregularity", "track.av", "0");
-            } else if (strcmp(optarg, "low") == 0 || strcmp(optarg, "high") == 0) {
-                int low = optarg[0] == 'l';
-                char av[32], aa[32];
-                snprintf(av, sizeof av, "%.17g", low ? PW_TRACK_AV_LOW : PW_TRACK_AV_HIGH);
-                snprintf(aa, sizeof aa, "%.17g", low ? PW_TRACK_AA_LOW : PW_TRACK_AA_HIGH);
-                rc = cli_sim_set(&sim_opts, "--track-irregularity", "track.av", av);
-                rc = rc ? rc : cli_sim_set(&sim_opts, "--track-irregularity", "track.aa", aa);
-            } else {
-                double av = 0;
-                rc = cli_parse_double(CMD, "--track-irregularity", optarg, &av) ? CLI_EX_USAGE : 0;
-                rc = rc ? rc : cli_sim_set(&sim_opts, "--track-irregularity", "track.av", optarg);
-                rc = rc ? rc : cli_sim_set(&sim_opts, "--track-irregularity", "track.aa", "auto");
-            }
+            rc = cli_sim_compound(&sim_opts, longopts[li].name, optarg);
             break;
-        case OPT_TRACK_WAVELENGTHS: {
-            char lo[64], hi[64], tail = 0;
-            if (sscanf(optarg, "%63[^:]:%63[^:]%c", lo, hi, &tail) != 2) {
-                rc = cli_usage_error(
-                    CMD, "option --track-wavelengths: expected MIN_M:MAX_M, got '%s'", optarg);
-                break;
-            }
-            rc = cli_sim_set(&sim_opts, "--track-wavelengths", "track.lambda_min_m", lo);
-            rc = rc ? rc : cli_sim_set(&sim_opts, "--track-wavelengths", "track.lambda_max_m", hi);
-            break;
-        }
         case 'o':
             out_path = optarg;
             break;
@@ -516,8 +440,7 @@ int cmd_simulate(int argc, char **argv)
     pw_track_model track_model; /* filled after the model is loaded */
     pw_sim *sim = NULL;
     pw_output *out = NULL;
-    double *grid = NULL;
-    double profile_depth = 0.0;
+    pw_wheel_profile *prof = NULL;
     rs.table.rail_y = cfg.track.av > 0;
     if (pw_model_load(ctx, model_path, &model) != PW_OK) {
         rc = cli_report(ctx);
@@ -544,27 +467,14 @@ int cmd_simulate(int argc, char **argv)
             goto done;
         }
     }
-    grid = calloc(PROFILE_POINTS, sizeof *grid);
-    if (!grid) {
-        rc = CLI_EX_SOFTWARE;
-        goto done;
-    }
-    if (pw_polygon_profile(ctx, terms, n_terms, PROFILE_POINTS, grid) != PW_OK) {
+    /* Polygon terms and the measured profile's first orders on one grid, for every wheel. */
+    pw_roughness_summary prof_sum = {0};
+    if ((profile_path && pw_wheel_profile_load(ctx, profile_path, 2.0 * pw_sim_wheel_radius(sim, 0),
+                                               &prof) != PW_OK) ||
+        pw_sim_set_wheel_profile_from(sim, PW_SIM_ALL_WHEELS, terms, n_terms, prof, harmonics,
+                                      PROFILE_POINTS, &prof_sum) != PW_OK) {
         rc = cli_report(ctx);
         goto done;
-    }
-    if (profile_path) {
-        rc = load_profile(ctx, profile_path, harmonics, 2.0 * pw_sim_wheel_radius(sim, 0), grid,
-                          PROFILE_POINTS, &profile_depth);
-        if (rc) {
-            goto done;
-        }
-    }
-    for (size_t w = 0; w < nw; w++) {
-        if (pw_sim_set_wheel_profile(sim, w, grid, PROFILE_POINTS) != PW_OK) {
-            rc = cli_report(ctx);
-            goto done;
-        }
     }
     /* Plot series: preallocated for the known number of samples. */
     rs.plot_sensor = 0;
@@ -649,13 +559,7 @@ int cmd_simulate(int argc, char **argv)
                     cfg.speed.v_mps, duration);
             fprintf(f, "preset: %s\n", preset_wear ? "wear" : "none");
             /* Every simulation setting, one line per table row (docs/settings.md). */
-            if (cli_sim_sidecar(f, &cfg, 1) != 0) {
-                rc = CLI_EX_SOFTWARE;
-            }
-            fprintf(f, "contact_angle: \"%s\"\n",
-                    isnan(cfg.contact.angle_rad) ? "atan(conicity) of the model"
-                                                 : "given (contact.angle_rad)");
-            fprintf(f, "normal_contact: \"Hertz N = C_H delta^1.5, loss of contact\"\n");
+            int bad = pw_sim_write_settings(ctx, sim, f) != PW_OK;
             fprintf(f, "profile_grid_points: %d\nprofile_interpolation: periodic cubic spline\n",
                     PROFILE_POINTS);
             fprintf(f, "polygon:%s\n", n_terms ? "" : " []");
@@ -667,50 +571,12 @@ int cmd_simulate(int argc, char **argv)
                 fprintf(f,
                         "wheel_profile_file: \"%s\"\nwheel_profile_harmonics: %zu\n"
                         "wheel_profile_input_depth_mm: %.10g\n",
-                        profile_path, harmonics, profile_depth * 1e3);
+                        profile_path, harmonics, prof_sum.depth_m * 1e3);
             }
-            if (track_model.type == PW_TRACK_MODEL_LUMPED) {
-                fprintf(f,
-                        "track: {type: lumped, per_wheel: true, rail_mass_kg: %.15g, "
-                        "pad_stiffness_n_per_m: %.15g, pad_damping_n_s_per_m: %.15g, "
-                        "sleeper_mass_kg: %.15g, ballast_stiffness_n_per_m: %.15g, "
-                        "ballast_damping_n_s_per_m: %.15g}\n",
-                        track_model.rail_mass, track_model.pad_stiffness, track_model.pad_damping,
-                        track_model.sleeper_mass, track_model.ballast_stiffness,
-                        track_model.ballast_damping);
-            } else {
-                fprintf(f, "track: rigid\n");
-            }
-            if (cfg.track.av > 0) {
-                fprintf(f,
-                        "track_irregularity: {spectrum: german_vertical, name: \"%s\", av_m_rad: "
-                        "%.15g, omega_c_rad_per_m: 0.8246, omega_r_rad_per_m: 0.0206, length_m: "
-                        "%.15g, lambda_min_m: %.15g, lambda_max_m: %.15g, seed: %llu}\n",
-                        track_name, cfg.track.av, cfg.track.length_m, cfg.track.lambda_min_m,
-                        cfg.track.lambda_max_m, cfg.track.seed);
-                char cl[64];
-                fprintf(
-                    f,
-                    "track_components: {used: \"%s\", alignment: {spectrum: german_alignment, "
-                    "aa_m_rad: %.15g, wheelsets: \"with a lateral DOF\"}, cross_level: "
-                    "{spectrum: german_cross_level, av_m_rad: %.15g, omega_s_rad_per_m: 0.4380, "
-                    "b_m: 0.75, rails: \"z_v +- b_c theta_c\"}, phases: \"independent "
-                    "per component, from the seed\"}\n",
-                    pw_track_components_name(cfg.track.components, cl, sizeof cl),
-                    isnan(cfg.track.aa) ? pw_track_german_aa(cfg.track.av) : cfg.track.aa,
-                    cfg.track.av);
-            } else {
-                fprintf(f, "track_irregularity: none\n");
-            }
-            fprintf(f, "static_wheel_loads_n: [");
-            for (size_t w = 0; w < nw; w++) {
-                fprintf(f, "%s%.10g", w ? ", " : "", pw_sim_static_load(sim, w));
-            }
-            fprintf(f, "]\n");
-            fprintf(f,
-                    "solver_steps: %ld\nrhs_evaluations: %ld\ncontact_solves: %ld\nsamples: %ld\n",
-                    stats.steps, stats.rhs_evals, stats.contact_evals, stats.samples);
+            bad = bad || pw_sim_write_track(ctx, sim, track_name, f) != PW_OK ||
+                  pw_sim_write_stats(ctx, sim, f) != PW_OK;
             rc = cli_sidecar_close(ctx, sc);
+            rc = bad ? cli_report(ctx) : rc;
         } else if (cli_wants_sidecar(described[d])) { /* none for "-" and /dev/null */
             rc = CLI_EX_CANTCREAT;
         }
@@ -726,7 +592,7 @@ done:
     pw_output_abort(out);
     pw_sim_destroy(sim);
     pw_model_destroy(model);
-    free(grid);
+    pw_wheel_profile_destroy(prof);
     free(rs.t);
     free(rs.r);
     free(rs.P);

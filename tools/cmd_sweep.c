@@ -192,63 +192,9 @@ static pw_status on_point(void *user, const pw_sweep_point *pt)
     return st;
 }
 
-typedef struct {
-    double speed_kmh;
-    char label[2 * PW_MODE_LABEL_MAX + 32]; /* short, for the plot */
-    char mode[PW_MODE_LABEL_MAX];           /* the modal label */
-} mark;
-
-/* Speeds where the dominant order meets a vertical (bounce / pitch) mode of the model:
- * V = pi D f / n, inside the swept range. */
-static size_t resonance_marks(pw_context *ctx, pw_model *m, double order, double D, double lo_kmh,
-                              double hi_kmh, mark *marks, size_t max)
-{
-    pw_modal_config mc;
-    pw_modal_config_init(&mc);
-    pw_modal *md = NULL;
-    size_t n = 0;
-    if (order < 1 || pw_modal_create(ctx, m, &mc, &md) != PW_OK ||
-        pw_modal_execute(md, m) != PW_OK) {
-        pw_modal_destroy(md);
-        return 0;
-    }
-    for (size_t i = 0; i < pw_modal_count(md) && n < max; i++) {
-        const pw_mode *mo = pw_modal_mode(md, i);
-        if (!strstr(mo->label, "bounce") && !strstr(mo->label, "pitch")) {
-            continue;
-        }
-        double v = PI_ * D * mo->frequency_hz / order * 3.6;
-        /* In- and anti-phase pairs of identical bogies share a frequency: one mark, named
-         * without the phase suffix. */
-        if (n > 0 && fabs(v - marks[n - 1].speed_kmh) < 1e-3 * v) {
-            continue;
-        }
-        if (v >= lo_kmh && v <= hi_kmh) {
-            /* Short label for the plot: "motor_1+motor_2.bounce:in-phase" -> "motor bounce". */
-            char body[PW_MODE_LABEL_MAX], dir[PW_MODE_LABEL_MAX];
-            snprintf(body, sizeof body, "%s", mo->label);
-            body[strcspn(body, "+.")] = '\0';
-            size_t bl = strlen(body);
-            while (bl > 0 &&
-                   (body[bl - 1] == '_' || (body[bl - 1] >= '0' && body[bl - 1] <= '9'))) {
-                body[--bl] = '\0';
-            }
-            const char *dot = strrchr(mo->label, '.');
-            snprintf(dir, sizeof dir, "%s", dot ? dot + 1 : "");
-            dir[strcspn(dir, ":")] = '\0';
-            marks[n].speed_kmh = v;
-            snprintf(marks[n].label, sizeof marks[n].label, "%s %s %.1f Hz", body, dir,
-                     mo->frequency_hz);
-            snprintf(marks[n].mode, sizeof marks[n].mode, "%s", mo->label);
-            n++;
-        }
-    }
-    pw_modal_destroy(md);
-    return n;
-}
-
 static int write_plot(pw_context *ctx, const char *path, const pw_model *m, const pw_sweep *s,
-                      const run_state *rs, const mark *marks, size_t n_marks, const char *title)
+                      const run_state *rs, const pw_sweep_resonance *marks, size_t n_marks,
+                      const char *title)
 {
     pw_plot_config pc;
     pw_plot_config_init(&pc);
@@ -325,9 +271,9 @@ static int write_plot(pw_context *ctx, const char *path, const pw_model *m, cons
     }
     free(ws);
     for (size_t j = 0; j < n_marks && st == PW_OK; j++) {
-        st = pw_plot_vline(pl, 1, marks[j].speed_kmh, marks[j].label);
+        st = pw_plot_vline(pl, 1, marks[j].speed_mps * 3.6, marks[j].label);
         if (st == PW_OK) {
-            st = pw_plot_vline(pl, 2, marks[j].speed_kmh, NULL);
+            st = pw_plot_vline(pl, 2, marks[j].speed_mps * 3.6, NULL);
         }
     }
     if (st == PW_OK) {
@@ -480,7 +426,7 @@ int cmd_sweep(int argc, char **argv)
     pw_output *out = NULL;
     run_state rs;
     memset(&rs, 0, sizeof rs);
-    mark marks[MAX_MARKS];
+    pw_sweep_resonance marks[MAX_MARKS];
     size_t n_marks = 0;
     if ((contact_name &&
          (rc = parse_contact(ctx, "--contact", contact_name, 0, &cfg.sim.contact.model))) ||
@@ -517,7 +463,11 @@ int cmd_sweep(int argc, char **argv)
     size_t dom_wheel = 0;
     double D = NAN;
     const pw_polygon *dom = pw_sweep_dominant(sw, &dom_wheel, &D);
-    n_marks = resonance_marks(ctx, model, dom->order, D, lo_kmh, hi_kmh, marks, MAX_MARKS);
+    /* A model without modes only loses the marks. */
+    if (pw_sweep_resonances(ctx, model, dom->order, D, lo_kmh / 3.6, hi_kmh / 3.6, marks, MAX_MARKS,
+                            &n_marks) != PW_OK) {
+        n_marks = 0;
+    }
     if (cli_output_open(ctx, out_path, &out) != PW_OK) {
         rc = cli_report(ctx);
         goto done;
@@ -557,78 +507,15 @@ int cmd_sweep(int argc, char **argv)
         cli_sidecar *sc = cli_sidecar_open(ctx, described[d], CMD, argc, argv);
         if (sc) {
             FILE *f = cli_sidecar_file(sc);
-            const pw_sim_config *sc_ = &cfg.sim;
             fprintf(f, "model_file: \"%s\"\nmodel_name: \"%s\"\n", model_path,
                     pw_model_name(model));
             fprintf(f, "speeds_kmh: {lo: %.15g, hi: %.15g, step: %.15g, count: %zu}\n", lo_kmh,
                     hi_kmh, step_kmh, n_speeds);
-            {
-                size_t n;
-                const pw_setting *rows = pw_sweep_settings(&n);
-                char lines[1024];
-                pw_settings_format_yaml(rows, n, &cfg, "", lines, sizeof lines);
-                fputs(lines, f);
-            }
-            fprintf(f,
-                    "averaging: \"whole revolutions of the reference wheel inside the measurement "
-                    "time (rms, mean power, normal-force extremes)\"\n");
-            fprintf(f, "polygon:%s\n", n_terms ? "" : " []");
-            for (size_t i = 0; i < n_terms; i++) {
-                fprintf(f, "  - {order: %.15g, depth_mm: %.15g, phase_deg: %.15g, wheel: ",
-                        terms[i].order, terms[i].depth * 1e3, terms[i].phase * 180 / PI_);
-                if (term_wheel[i] == PW_SWEEP_ALL_WHEELS) {
-                    fprintf(f, "all}\n");
-                } else {
-                    fprintf(f, "%zu}\n", term_wheel[i]);
-                }
-            }
-            fprintf(f, "dominant_order: %.15g\nreference_wheel: %zu\nwheel_diameter_m: %.15g\n",
-                    dom->order, dom_wheel, D);
-            fprintf(f, "excitation: \"f = n V / (pi D) of the dominant order\"\n");
-            fprintf(f, "profile_grid_points: %d\nprofile_interpolation: periodic cubic spline\n",
-                    PROFILE_POINTS);
-            /* Every simulation setting but the speed (the sweep's list), one line per table
-             * row (docs/settings.md). */
-            if (cli_sim_sidecar(f, sc_, 0) != 0) {
-                rc = CLI_EX_SOFTWARE;
-            }
-            fprintf(f, "contact_angle: \"%s\"\n",
-                    isnan(sc_->contact.angle_rad) ? "atan(conicity) of the model"
-                                                  : "given (contact.angle_rad)");
-            fprintf(f, "track: rigid\ntrack_irregularity: %s\n",
-                    sc_->track.av > 0 || sc_->track.harmonic_wavelength_m > 0 ? "\"track.*\""
-                                                                              : "none");
-            fprintf(f,
-                    "sperling: {weighting: %s, method: %s, band_hz: [%.15g, %.15g], window_s: "
-                    "%.15g, fs_hz: %.15g}\n",
-                    cfg.sperling.weighting == PW_SPERLING_TABLE ? "table" : "rational",
-                    cfg.sperling.method == PW_SPERLING_LINES ? "lines" : "rms",
-                    cfg.sperling.band_lo_hz, cfg.sperling.band_hi_hz, cfg.measure_s,
-                    1.0 / sc_->output.dt_s);
-            fprintf(f, "sensors:\n");
-            for (size_t k = 0; k < rs.n_sensors; k++) {
-                fprintf(f, "  %s: {direction: %s, body: %s}\n", pw_model_sensor_name(model, k),
-                        pw_sweep_sensor_direction(sw, k) == PW_RIDE_LATERAL ? "lateral"
-                                                                            : "vertical",
-                        pw_model_body_name(model, pw_sweep_sensor_body(sw, k)));
-            }
-            fprintf(f, "wheel_numbering: \"wheel k on wheelset k/2 (file order), even left, odd "
-                       "right\"\n");
-            fprintf(f, "resonance_speeds_kmh:%s\n", n_marks ? "" : " []");
-            for (size_t j = 0; j < n_marks; j++) {
-                fprintf(f, "  - {speed_kmh: %.10g, mode: \"%s\", what: \"%s\"}\n",
-                        marks[j].speed_kmh, marks[j].mode, marks[j].label);
-            }
-            long steps = 0, rhs = 0;
-            for (size_t i = 0; i < n_speeds; i++) {
-                pw_sweep_point pt;
-                if (pw_sweep_result(sw, i, &pt) == PW_OK) {
-                    steps += pt.stats.steps;
-                    rhs += pt.stats.rhs_evals;
-                }
-            }
-            fprintf(f, "solver_steps: %ld\nrhs_evaluations: %ld\n", steps, rhs);
+            int bad = pw_sweep_write_settings(ctx, sw, model, marks, n_marks, f) != PW_OK
+                          ? cli_report(ctx)
+                          : 0;
             rc = cli_sidecar_close(ctx, sc);
+            rc = bad ? bad : rc;
         } else if (cli_wants_sidecar(described[d])) { /* none for "-" and /dev/null */
             rc = CLI_EX_CANTCREAT;
         }

@@ -1517,3 +1517,136 @@ void pw_sim_get_stats(const pw_sim *s, pw_sim_stats *out)
     out->contact_evals = s->contact_evals;
     out->samples = s->samples;
 }
+
+/* ---- Settings sidecar lines (docs/outputs.md) --------------------------------------------- */
+
+/* The table rows of every part (the speed part only with with_speed), one "KEY: VALUE" line
+ * each; shared with the speed sweep's settings. */
+pw_status pw_sim_config_write_yaml_(pw_context *ctx, const pw_sim_config *cfg, int with_speed,
+                                    FILE *f)
+{
+    char buf[8192];
+    for (size_t p = 0; p < pw_sim_settings_part_count(); p++) {
+        const pw_setting *rows;
+        size_t n;
+        const char *name = pw_sim_settings_part(p, &rows, &n);
+        if (!with_speed && strcmp(name, "speed") == 0) {
+            continue;
+        }
+        size_t len =
+            pw_settings_format_yaml(rows, n, pw_sim_config_part_const(cfg, p), "", buf, sizeof buf);
+        if (len >= sizeof buf) {
+            return PW_FAIL(ctx, PW_EINTERNAL, "settings of part %s exceed %zu bytes", name,
+                           sizeof buf);
+        }
+        fputs(buf, f);
+    }
+    return PW_OK;
+}
+
+static pw_status sidecar_end(pw_context *ctx, FILE *f)
+{
+    return ferror(f) ? PW_FAIL(ctx, PW_EIO, "writing the simulation settings failed") : PW_OK;
+}
+
+pw_status pw_sim_write_settings(pw_context *ctx, const pw_sim *sim, FILE *f)
+{
+    if (!sim || !f) {
+        return PW_FAIL(ctx, PW_EINVAL, "NULL simulation or file");
+    }
+    pw_status st = pw_sim_config_write_yaml_(ctx, &sim->cfg, 1, f);
+    if (st != PW_OK) {
+        return st;
+    }
+    fprintf(f, "contact_angle: \"%s\"\n",
+            isnan(sim->cfg.contact.angle_rad) ? "atan(conicity) of the model"
+                                              : "given (contact.angle_rad)");
+    fprintf(f, "normal_contact: \"Hertz N = C_H delta^1.5, loss of contact\"\n");
+    return sidecar_end(ctx, f);
+}
+
+pw_status pw_sim_write_track(pw_context *ctx, const pw_sim *sim, const char *name, FILE *f)
+{
+    if (!sim || !f) {
+        return PW_FAIL(ctx, PW_EINVAL, "NULL simulation or file");
+    }
+    const pw_track_model *tm = &sim->trk;
+    const pw_sim_track_config *tc = &sim->cfg.track;
+    if (tm->type == PW_TRACK_MODEL_LUMPED) {
+        fprintf(f,
+                "track: {type: lumped, per_wheel: true, rail_mass_kg: %.15g, "
+                "pad_stiffness_n_per_m: %.15g, pad_damping_n_s_per_m: %.15g, "
+                "sleeper_mass_kg: %.15g, ballast_stiffness_n_per_m: %.15g, "
+                "ballast_damping_n_s_per_m: %.15g}\n",
+                tm->rail_mass, tm->pad_stiffness, tm->pad_damping, tm->sleeper_mass,
+                tm->ballast_stiffness, tm->ballast_damping);
+    } else {
+        fprintf(f, "track: rigid\n");
+    }
+    if (tc->av > 0) {
+        fprintf(f,
+                "track_irregularity: {spectrum: german_vertical, name: \"%s\", av_m_rad: "
+                "%.15g, omega_c_rad_per_m: 0.8246, omega_r_rad_per_m: 0.0206, length_m: "
+                "%.15g, lambda_min_m: %.15g, lambda_max_m: %.15g, seed: %llu}\n",
+                name ? name : "", tc->av, tc->length_m, tc->lambda_min_m, tc->lambda_max_m,
+                tc->seed);
+        char cl[64];
+        fprintf(f,
+                "track_components: {used: \"%s\", alignment: {spectrum: german_alignment, "
+                "aa_m_rad: %.15g, wheelsets: \"with a lateral DOF\"}, cross_level: "
+                "{spectrum: german_cross_level, av_m_rad: %.15g, omega_s_rad_per_m: 0.4380, "
+                "b_m: 0.75, rails: \"z_v +- b_c theta_c\"}, phases: \"independent "
+                "per component, from the seed\"}\n",
+                pw_track_components_name(tc->components, cl, sizeof cl),
+                isnan(tc->aa) ? pw_track_german_aa(tc->av) : tc->aa, tc->av);
+    } else {
+        fprintf(f, "track_irregularity: none\n");
+    }
+    return sidecar_end(ctx, f);
+}
+
+pw_status pw_sim_write_stats(pw_context *ctx, const pw_sim *sim, FILE *f)
+{
+    if (!sim || !f) {
+        return PW_FAIL(ctx, PW_EINVAL, "NULL simulation or file");
+    }
+    fprintf(f, "static_wheel_loads_n: [");
+    for (size_t w = 0; w < sim->n_wheels; w++) {
+        fprintf(f, "%s%.10g", w ? ", " : "", pw_sim_static_load(sim, w));
+    }
+    fprintf(f, "]\n");
+    pw_sim_stats s;
+    pw_sim_get_stats(sim, &s);
+    fprintf(f, "solver_steps: %ld\nrhs_evaluations: %ld\ncontact_solves: %ld\nsamples: %ld\n",
+            s.steps, s.rhs_evals, s.contact_evals, s.samples);
+    return sidecar_end(ctx, f);
+}
+
+pw_status pw_sim_set_wheel_profile_from(pw_sim *s, size_t wheel, const pw_polygon *terms,
+                                        size_t n_terms, const pw_wheel_profile *measured,
+                                        size_t max_order, size_t n_points,
+                                        pw_roughness_summary *summary)
+{
+    if (wheel != PW_SIM_ALL_WHEELS && wheel >= s->n_wheels) {
+        return PW_FAIL(s->ctx, PW_EINVAL, "wheel %zu out of range (%zu wheels)", wheel,
+                       s->n_wheels);
+    }
+    double *grid = pw_calloc(s->ctx, n_points ? n_points : 1, sizeof *grid);
+    if (!grid) {
+        return PW_ENOMEM;
+    }
+    size_t w0 = wheel == PW_SIM_ALL_WHEELS ? 0 : wheel;
+    pw_status st = pw_polygon_profile(s->ctx, terms, n_terms, n_points, grid);
+    if (st == PW_OK && measured) {
+        st = pw_sim_profile_from_wheel(s->ctx, measured, 2.0 * pw_sim_wheel_radius(s, w0),
+                                       max_order, n_points, grid, summary);
+    }
+    for (size_t w = w0; st == PW_OK && w < s->n_wheels; w++) {
+        st = pw_sim_set_wheel_profile(s, w, grid, n_points);
+        if (wheel != PW_SIM_ALL_WHEELS) {
+            break;
+        }
+    }
+    pw_free(s->ctx, grid);
+    return st;
+}

@@ -579,3 +579,130 @@ pw_status pw_sweep_result(const pw_sweep *s, size_t i, pw_sweep_point *pt)
     pt->stats = s->stats[i];
     return PW_OK;
 }
+
+/* ---- Resonance speeds and the settings sidecar (docs/sweep.md) ---------------------------- */
+
+pw_status pw_sweep_resonances(pw_context *ctx, pw_model *model, double order, double diameter_m,
+                              double v_lo_mps, double v_hi_mps, pw_sweep_resonance *out, size_t max,
+                              size_t *n_out)
+{
+    if (!model || !n_out || (max && !out)) {
+        return PW_FAIL(ctx, PW_EINVAL, "NULL model, result array or count");
+    }
+    *n_out = 0;
+    if (!(order >= 1) || !(diameter_m > 0)) {
+        return PW_OK; /* round wheels: nothing to meet */
+    }
+    pw_modal_config mc;
+    pw_modal_config_init(&mc);
+    pw_modal *md = NULL;
+    pw_status st = pw_modal_create(ctx, model, &mc, &md);
+    st = st ? st : pw_modal_execute(md, model);
+    size_t n = 0;
+    for (size_t i = 0; st == PW_OK && i < pw_modal_count(md) && n < max; i++) {
+        const pw_mode *mo = pw_modal_mode(md, i);
+        if (!strstr(mo->label, "bounce") && !strstr(mo->label, "pitch")) {
+            continue;
+        }
+        double v = PW_PI * diameter_m * mo->frequency_hz / order;
+        /* In- and anti-phase pairs of identical bogies share a frequency: one entry, named
+         * without the phase suffix. */
+        if (n > 0 && fabs(v - out[n - 1].speed_mps) < 1e-3 * v) {
+            continue;
+        }
+        if (v >= v_lo_mps && v <= v_hi_mps) {
+            /* Short label: "motor_1+motor_2.bounce:in-phase" -> "motor bounce". */
+            char body[PW_MODE_LABEL_MAX], dir[PW_MODE_LABEL_MAX];
+            snprintf(body, sizeof body, "%s", mo->label);
+            body[strcspn(body, "+.")] = '\0';
+            size_t bl = strlen(body);
+            while (bl > 0 &&
+                   (body[bl - 1] == '_' || (body[bl - 1] >= '0' && body[bl - 1] <= '9'))) {
+                body[--bl] = '\0';
+            }
+            const char *dot = strrchr(mo->label, '.');
+            snprintf(dir, sizeof dir, "%s", dot ? dot + 1 : "");
+            dir[strcspn(dir, ":")] = '\0';
+            out[n].speed_mps = v;
+            out[n].frequency_hz = mo->frequency_hz;
+            snprintf(out[n].label, sizeof out[n].label, "%s %s %.1f Hz", body, dir,
+                     mo->frequency_hz);
+            snprintf(out[n].mode, sizeof out[n].mode, "%s", mo->label);
+            n++;
+        }
+    }
+    pw_modal_destroy(md);
+    *n_out = n;
+    return st;
+}
+
+pw_status pw_sweep_write_settings(pw_context *ctx, const pw_sweep *sw, const pw_model *model,
+                                  const pw_sweep_resonance *res, size_t n_res, FILE *f)
+{
+    if (!sw || !model || !f || (n_res && !res)) {
+        return PW_FAIL(ctx, PW_EINVAL, "NULL sweep, model, resonances or file");
+    }
+    const pw_sweep_config *cfg = &sw->cfg;
+    const pw_sim_config *sc = &cfg->sim;
+    size_t n;
+    const pw_setting *rows = pw_sweep_settings(&n);
+    char lines[1024];
+    pw_settings_format_yaml(rows, n, cfg, "", lines, sizeof lines);
+    fputs(lines, f);
+    fprintf(f, "averaging: \"whole revolutions of the reference wheel inside the measurement "
+               "time (rms, mean power, normal-force extremes)\"\n");
+    fprintf(f, "polygon:%s\n", sw->n_polygons ? "" : " []");
+    for (size_t i = 0; i < sw->n_polygons; i++) {
+        fprintf(f,
+                "  - {order: %.15g, depth_mm: %.15g, phase_deg: %.15g, wheel: ", sw->polys[i].order,
+                sw->polys[i].depth * 1e3, sw->polys[i].phase * 180 / PW_PI);
+        if (sw->poly_wheel[i] == PW_SWEEP_ALL_WHEELS) {
+            fprintf(f, "all}\n");
+        } else {
+            fprintf(f, "%zu}\n", sw->poly_wheel[i]);
+        }
+    }
+    fprintf(f, "dominant_order: %.15g\nreference_wheel: %zu\nwheel_diameter_m: %.15g\n",
+            sw->dominant.order, sw->dom_wheel, sw->dom_diameter);
+    fprintf(f, "excitation: \"f = n V / (pi D) of the dominant order\"\n");
+    fprintf(f, "profile_grid_points: %zu\nprofile_interpolation: periodic cubic spline\n",
+            cfg->profile_points);
+    /* Every simulation setting but the speed (the sweep's list). */
+    pw_status st = pw_sim_config_write_yaml_(ctx, sc, 0, f);
+    if (st != PW_OK) {
+        return st;
+    }
+    fprintf(f, "contact_angle: \"%s\"\n",
+            isnan(sc->contact.angle_rad) ? "atan(conicity) of the model"
+                                         : "given (contact.angle_rad)");
+    fprintf(f, "track: rigid\ntrack_irregularity: %s\n",
+            sc->track.av > 0 || sc->track.harmonic_wavelength_m > 0 ? "\"track.*\"" : "none");
+    fprintf(f,
+            "sperling: {weighting: %s, method: %s, band_hz: [%.15g, %.15g], window_s: "
+            "%.15g, fs_hz: %.15g}\n",
+            cfg->sperling.weighting == PW_SPERLING_TABLE ? "table" : "rational",
+            cfg->sperling.method == PW_SPERLING_LINES ? "lines" : "rms", cfg->sperling.band_lo_hz,
+            cfg->sperling.band_hi_hz, cfg->measure_s, 1.0 / sc->output.dt_s);
+    fprintf(f, "sensors:\n");
+    for (size_t k = 0; k < sw->n_sensors; k++) {
+        fprintf(f, "  %s: {direction: %s, body: %s}\n", pw_model_sensor_name(model, k),
+                sw->dirs[k] == PW_RIDE_LATERAL ? "lateral" : "vertical",
+                pw_model_body_name(model, sw->sensor_body[k]));
+    }
+    fprintf(f, "wheel_numbering: \"wheel k on wheelset k/2 (file order), even left, odd "
+               "right\"\n");
+    fprintf(f, "resonance_speeds_kmh:%s\n", n_res ? "" : " []");
+    for (size_t j = 0; j < n_res; j++) {
+        fprintf(f, "  - {speed_kmh: %.10g, mode: \"%s\", what: \"%s\"}\n", res[j].speed_mps * 3.6,
+                res[j].mode, res[j].label);
+    }
+    long steps = 0, rhs = 0;
+    for (size_t i = 0; i < sw->n_speeds; i++) {
+        if (sw->done[i]) {
+            steps += sw->stats[i].steps;
+            rhs += sw->stats[i].rhs_evals;
+        }
+    }
+    fprintf(f, "solver_steps: %ld\nrhs_evaluations: %ld\n", steps, rhs);
+    return ferror(f) ? PW_FAIL(ctx, PW_EIO, "writing the sweep settings failed") : PW_OK;
+}

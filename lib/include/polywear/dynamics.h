@@ -351,6 +351,19 @@ void pw_sim_set_sample_fn(pw_sim *sim, pw_sim_sample_fn fn, void *user);
  * time (a step change of the input for the integrator). Never allocates. */
 pw_status pw_sim_set_wheel_profile(pw_sim *sim, size_t wheel, const double *radius_dev, size_t n);
 
+/* Build and set a wheel's profile from its description: the polygon terms[0..n_terms) on the
+ * uniform grid of n_points (pw_polygon_profile) plus, when measured is not NULL, its first
+ * max_order orders (pw_sim_profile_from_wheel, with D = twice the nominal rolling radius of
+ * `wheel`, of wheel 0 for PW_SIM_ALL_WHEELS); then pw_sim_set_wheel_profile on `wheel` or, for
+ * PW_SIM_ALL_WHEELS, on every wheel (the same grid). summary (may be NULL) receives the
+ * analysis of the measured profile. A setup call: the grid is allocated and freed here.
+ * Errors of those calls pass through. */
+#define PW_SIM_ALL_WHEELS ((size_t)-1)
+pw_status pw_sim_set_wheel_profile_from(pw_sim *sim, size_t wheel, const pw_polygon *terms,
+                                        size_t n_terms, const pw_wheel_profile *measured,
+                                        size_t max_order, size_t n_points,
+                                        pw_roughness_summary *summary);
+
 /* Restart at t = 0 from the state q, qdot (n_dof values each, deviations from static
  * equilibrium [m, rad], [m/s, rad/s]; NULL = zeros; Maxwell branches at rest). Resets the
  * sample counter and the statistics. Never allocates. */
@@ -456,6 +469,21 @@ pw_status pw_sim_table_write_header(pw_context *ctx, FILE *f, const pw_model *mo
                                     const pw_sim_table_config *cfg);
 pw_status pw_sim_table_write_row(pw_context *ctx, FILE *f, const pw_sim_table_config *cfg,
                                  const pw_sim_sample *sample);
+
+/* ---- Settings sidecar lines (YAML "key: value", docs/outputs.md) -------------------------
+ * What a simulation ran with, for the sidecar next to its outputs; each PW_EIO when the
+ * stream reports an error.
+ * pw_sim_write_settings: every table row of every part (docs/settings.md), then contact_angle
+ *   (how gamma was found) and normal_contact (the Hertz law).
+ * pw_sim_write_track: track (rigid, or the lumped track's masses [kg], stiffnesses [N/m] and
+ *   dampings [N s/m]), track_irregularity (none, or the German vertical spectrum's A_v
+ *   [m rad], period and band [m], seed; `name` the user's word for the level, e.g. "low")
+ *   and track_components (the components used, A_a [m rad]).
+ * pw_sim_write_stats: static_wheel_loads_n [N] of every wheel and the solver statistics
+ *   (solver_steps, rhs_evaluations, contact_solves, samples) so far. */
+pw_status pw_sim_write_settings(pw_context *ctx, const pw_sim *sim, FILE *f);
+pw_status pw_sim_write_track(pw_context *ctx, const pw_sim *sim, const char *name, FILE *f);
+pw_status pw_sim_write_stats(pw_context *ctx, const pw_sim *sim, FILE *f);
 
 /* ==== Track irregularity (lib/dynamics/track.c, docs/dynamics.md "Track irregularity") ==== */
 /* German track-irregularity spectra (one-sided, Omega in rad/m; as tabulated in Zhai,
@@ -721,6 +749,34 @@ void pw_sweep_destroy(pw_sweep *sweep);
 pw_status pw_sweep_table_write_header(pw_context *ctx, FILE *f, const pw_model *model,
                                       const pw_sweep *sweep);
 pw_status pw_sweep_table_write_row(pw_context *ctx, FILE *f, const pw_sweep_point *point);
+
+/* A speed at which the dominant order excites a vertical mode of the model (bounce or pitch
+ * in its label, pw_modal with the default settings): V = pi D f / n. */
+typedef struct {
+    double speed_mps;                       /* [m/s] V */
+    double frequency_hz;                    /* [Hz] f, the mode's damped frequency */
+    char mode[PW_MODE_LABEL_MAX];           /* the mode's label (pw_mode.label) */
+    char label[2 * PW_MODE_LABEL_MAX + 32]; /* short: "motor bounce 61.2 Hz" (body without
+                                               its index, direction, frequency) */
+} pw_sweep_resonance;
+
+/* The resonance speeds of order `order` [1/rev] (>= 1; 0 or NaN: none) on a wheel of diameter
+ * diameter_m [m] > 0 inside [v_lo_mps, v_hi_mps] [m/s], in mode order; in- and anti-phase
+ * pairs of identical bodies (frequencies within 1e-3) give one entry. At most max entries,
+ * *n_out of them. Errors of pw_modal_create/pw_modal_execute pass through (*n_out = 0). */
+pw_status pw_sweep_resonances(pw_context *ctx, pw_model *model, double order, double diameter_m,
+                              double v_lo_mps, double v_hi_mps, pw_sweep_resonance *out, size_t max,
+                              size_t *n_out);
+
+/* The sweep's settings sidecar lines (YAML "key: value", docs/sweep.md): the sweep table rows,
+ * averaging, polygon list (depth_mm, phase_deg, wheel), dominant_order, reference_wheel,
+ * wheel_diameter_m, profile grid, every simulation setting but the speed, contact angle,
+ * track, Sperling settings, sensors (direction, body), wheel numbering,
+ * resonance_speeds_kmh (res[0..n_res), e.g. from pw_sweep_resonances) and the summed solver
+ * statistics of the speeds run. model: the one the sweep was made of (names). PW_EIO when
+ * the stream reports an error. */
+pw_status pw_sweep_write_settings(pw_context *ctx, const pw_sweep *sweep, const pw_model *model,
+                                  const pw_sweep_resonance *res, size_t n_res, FILE *f);
 
 #ifdef __cplusplus
 }
