@@ -7,8 +7,8 @@
  * of signal.h). The simulation interpolates the grid with the core's periodic cubic spline
  * (pw_periodic_spline_fit / _eval_d), C² across 0/2π. A measured profile (pw_wheel_profile of
  * lib/io) comes onto the grid the same way: its orders from the roughness analysis (resampled
- * onto a uniform grid by the periodic spline when its angles are not one), each synthesised by
- * pw_harmonic_add from its (d, phi).
+ * onto a uniform grid by periodic linear interpolation when its angles are not one), each
+ * synthesised by pw_harmonic_add from its (d, phi).
  */
 #include "dynamics_impl.h"
 

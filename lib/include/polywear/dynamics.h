@@ -54,8 +54,8 @@ pw_status pw_polygon_profile(pw_context *ctx, const pw_polygon *terms, size_t n_
                              size_t n_points, double *radius_dev);
 
 /* A measured wheel profile (pw_wheel_profile, polywear/io.h) on the simulation grid: its
- * harmonics 1..max_order from pw_roughness (an input whose angles are not the uniform grid is
- * resampled onto one by the periodic spline; mean removed), each ADDED to
+ * harmonics 1..max_order from pw_roughness (an input whose angles are not a uniform grid is
+ * resampled onto one by the analysis' periodic linear interpolation; mean removed), each ADDED to
  * radius_dev[k] at theta_k = 2 pi k / n_points by pw_harmonic_add(n_points, order, d_n, phi_n),
  * the synthesis of pw_polygon_profile, so polygon terms and a measured profile add on one grid.
  *   profile    : loaded or made profile (its source names the file in error messages)
