@@ -23,7 +23,6 @@
 #define CMD        "modes"
 #define MAX_SETS   256
 #define MAX_ORDERS 32
-#define PW_PI_CLI  3.14159265358979323846
 
 enum {
     OPT_SPEED = CLI_OPT_FIRST_FREE,
@@ -107,89 +106,25 @@ static int write_params(pw_context *ctx, const pw_model *model, const char *out_
     if (cli_output_open(ctx, out_path, &out) != PW_OK) {
         return cli_report(ctx);
     }
-    FILE *f = pw_output_file(out);
-    fprintf(f, "path,value,unit\n");
-    for (size_t i = 0; i < pw_model_param_count(model); i++) {
-        fprintf(f, "%s,%.17g,%s\n", pw_model_param_path(model, i), pw_model_param_value(model, i),
-                pw_model_param_unit(model, i));
-    }
-    if (pw_output_commit(ctx, out) != PW_OK) {
+    if (pw_model_params_table_write(ctx, pw_output_file(out), model) != PW_OK) {
+        pw_output_abort(out);
         return cli_report(ctx);
     }
-    return 0;
+    return pw_output_commit(ctx, out) == PW_OK ? 0 : cli_report(ctx);
 }
 
-typedef struct {
-    const pw_modal *nominal; /* NULL: no comparison */
-    const double *orders;
-    size_t n_orders;
-    double wheel_diameter_m;
-} what_if;
-
-static const pw_mode *get_mode(const pw_modal *md, int damped, size_t i)
-{
-    return damped ? pw_modal_damped_mode(md, i) : pw_modal_mode(md, i);
-}
-
-/* The nominal mode paired with mode i of md: the k-th occurrence of the same label. */
-static const pw_mode *nominal_partner(const pw_modal *md, const pw_modal *nom, int damped, size_t i)
-{
-    const pw_mode *m = get_mode(md, damped, i);
-    size_t k = 0;
-    for (size_t j = 0; j < i; j++) {
-        k += strcmp(get_mode(md, damped, j)->label, m->label) == 0;
-    }
-    size_t n = damped ? pw_modal_damped_count(nom) : pw_modal_count(nom);
-    for (size_t j = 0; j < n; j++) {
-        const pw_mode *q = get_mode(nom, damped, j);
-        if (strcmp(q->label, m->label) == 0 && k-- == 0) {
-            return q;
-        }
-    }
-    return NULL;
-}
-
-static int write_modes(pw_context *ctx, const pw_modal *md, int damped, const what_if *wi,
+static int write_modes(pw_context *ctx, const pw_modal *md, const pw_modal_table_config *tc,
                        const char *out_path)
 {
     pw_output *out = NULL;
     if (cli_output_open(ctx, out_path, &out) != PW_OK) {
         return cli_report(ctx);
     }
-    FILE *f = pw_output_file(out);
-    fprintf(f, "mode,frequency_hz,damping_ratio,label,energy_share");
-    if (wi->nominal) {
-        fprintf(f, ",nominal_frequency_hz,shift_hz,shift_percent");
-    }
-    for (size_t o = 0; o < wi->n_orders; o++) {
-        fprintf(f, ",speed_kmh_order_%g", wi->orders[o]);
-    }
-    fprintf(f, "\n");
-    size_t n = damped ? pw_modal_damped_count(md) : pw_modal_count(md);
-    for (size_t i = 0; i < n; i++) {
-        const pw_mode *m = get_mode(md, damped, i);
-        fprintf(f, "%zu,%.12g,%.12g,%s,%.6f", i + 1, m->frequency_hz, m->damping_ratio, m->label,
-                m->energy_share);
-        if (wi->nominal) {
-            const pw_mode *q = nominal_partner(md, wi->nominal, damped, i);
-            if (q) {
-                fprintf(f, ",%.12g,%.10g,%.10g", q->frequency_hz, m->frequency_hz - q->frequency_hz,
-                        100.0 * (m->frequency_hz / q->frequency_hz - 1.0));
-            } else {
-                fprintf(f, ",,,"); /* label not present in the nominal model */
-            }
-        }
-        for (size_t o = 0; o < wi->n_orders; o++) {
-            /* f = n V / (pi D)  =>  V = pi D f / n [m/s], x 3.6 for km/h */
-            fprintf(f, ",%.10g",
-                    3.6 * PW_PI_CLI * wi->wheel_diameter_m * m->frequency_hz / wi->orders[o]);
-        }
-        fprintf(f, "\n");
-    }
-    if (pw_output_commit(ctx, out) != PW_OK) {
+    if (pw_modal_table_write(ctx, pw_output_file(out), md, tc) != PW_OK) {
+        pw_output_abort(out);
         return cli_report(ctx);
     }
-    return 0;
+    return pw_output_commit(ctx, out) == PW_OK ? 0 : cli_report(ctx);
 }
 
 static int parse_orders(const char *arg, double *orders, size_t *n)
@@ -214,7 +149,8 @@ static int parse_orders(const char *arg, double *orders, size_t *n)
 static int write_sidecar(pw_context *ctx, const char *out_path, int argc, char **argv,
                          const char *model_path, const pw_model *model, const pw_modal *md,
                          double speed_kmh, const param_set *sets, size_t n_sets, int damped,
-                         int list_params, double participation, size_t n_modes, const what_if *wi)
+                         int list_params, double participation, size_t n_modes,
+                         const pw_modal_table_config *wi)
 {
     cli_sidecar *sc = cli_sidecar_open(ctx, out_path, CMD, argc, argv);
     if (!sc) {
@@ -373,7 +309,11 @@ int cmd_modes(int argc, char **argv)
     }
     pw_model *model = NULL, *nominal = NULL;
     pw_modal *md = NULL, *md_nom = NULL;
-    what_if wi = {NULL, orders, n_orders, wheel_d};
+    pw_modal_table_config wi;
+    pw_modal_table_config_init(&wi);
+    wi.orders = orders;
+    wi.n_orders = n_orders;
+    wi.wheel_diameter_m = wheel_d;
     if (pw_model_load(ctx, model_path, &model) != PW_OK) {
         rc = cli_report(ctx);
         goto cleanup;
@@ -431,7 +371,8 @@ int cmd_modes(int argc, char **argv)
             }
         }
         n_modes = damped ? pw_modal_damped_count(md) : pw_modal_count(md);
-        rc = write_modes(ctx, md, damped, &wi, out_path);
+        wi.damped = damped;
+        rc = write_modes(ctx, md, &wi, out_path);
     }
     if (rc == 0) {
         rc = write_sidecar(ctx, out_path, argc, argv, model_path, model, md, speed_kmh, sets,

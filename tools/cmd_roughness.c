@@ -52,12 +52,9 @@ static int write_orders(pw_context *ctx, const char *path, const pw_roughness_or
     if (cli_output_open(ctx, path, &out) != PW_OK) {
         return cli_report(ctx);
     }
-    FILE *f = pw_output_file(out);
-    fprintf(f, "order,wavelength_m,amplitude_m,level_db,level_rms_db,a_m,b_m,phase_rad\n");
-    for (size_t i = 0; i < n; i++) {
-        fprintf(f, "%zu,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", o[i].order, o[i].wavelength_m,
-                o[i].amplitude_m, o[i].level_db, o[i].level_rms_db, o[i].a_m, o[i].b_m,
-                o[i].phase_rad);
+    if (pw_roughness_orders_table_write(ctx, pw_output_file(out), o, n) != PW_OK) {
+        pw_output_abort(out);
+        return cli_report(ctx);
     }
     return pw_output_commit(ctx, out) == PW_OK ? 0 : cli_report(ctx);
 }
@@ -68,13 +65,9 @@ static int write_bands(pw_context *ctx, const char *path, const pw_roughness_ban
     if (cli_output_open(ctx, path, &out) != PW_OK) {
         return cli_report(ctx);
     }
-    FILE *f = pw_output_file(out);
-    fprintf(f, "wavelength_centre_m,wavelength_lower_m,wavelength_upper_m,order_min,order_max,"
-               "n_orders,rms_m,level_db\n");
-    for (size_t i = 0; i < n; i++) {
-        fprintf(f, "%.10g,%.10g,%.10g,%zu,%zu,%zu,%.10g,%.10g\n", b[i].centre_m, b[i].lower_m,
-                b[i].upper_m, b[i].order_min, b[i].order_max, b[i].n_orders, b[i].rms_m,
-                b[i].level_db);
+    if (pw_roughness_bands_table_write(ctx, pw_output_file(out), b, n) != PW_OK) {
+        pw_output_abort(out);
+        return cli_report(ctx);
     }
     return pw_output_commit(ctx, out) == PW_OK ? 0 : cli_report(ctx);
 }

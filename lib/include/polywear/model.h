@@ -187,6 +187,31 @@ const pw_mode *pw_modal_find(const pw_modal *modal, const char *body, const char
 
 void pw_modal_destroy(pw_modal *modal);
 
+/* ---- Tables as `polywear modes` writes them (CSV, header row; lib/model/model_tables.c) ----
+ * Mode table, one row per mode (undamped, or damped with cfg.damped):
+ *   mode [1-based], frequency_hz [Hz] (%.12g), damping_ratio [1] (%.12g), label,
+ *   energy_share [1] (%.6f);
+ *   with a nominal analysis: nominal_frequency_hz [Hz] of the mode with the same label (k-th
+ *   occurrence for the k-th), shift_hz [Hz], shift_percent [%] (three empty cells when the
+ *   nominal model has no such mode);
+ *   per order n: speed_kmh_order_<n> [km/h], the speed V = pi D f / n at which order n
+ *   excites the mode (x 3.6).
+ * Parameter list: path,value,unit, one row per pw_model_param (value %.17g, SI).
+ * PW_EINVAL for NULL arguments, an order <= 0 or a diameter <= 0 with orders; PW_EIO when
+ * the stream reports an error. */
+typedef struct {
+    int damped;              /* 1: the damped modes (pw_modal_damped_mode); default 0 */
+    const pw_modal *nominal; /* NULL (default) or the nominal model's analysis */
+    const double *orders;    /* n_orders polygon orders [1/rev] > 0; default none */
+    size_t n_orders;
+    double wheel_diameter_m; /* D [m] > 0 when n_orders > 0 */
+} pw_modal_table_config;
+
+void pw_modal_table_config_init(pw_modal_table_config *cfg);
+pw_status pw_modal_table_write(pw_context *ctx, FILE *f, const pw_modal *modal,
+                               const pw_modal_table_config *cfg);
+pw_status pw_model_params_table_write(pw_context *ctx, FILE *f, const pw_model *model);
+
 #ifdef __cplusplus
 }
 #endif

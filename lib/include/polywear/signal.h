@@ -811,6 +811,19 @@ typedef struct {
 pw_status pw_roughness_bands(pw_context *ctx, const pw_roughness_order *orders, size_t n_orders,
                              pw_roughness_band *bands, size_t max_bands, size_t *n_bands);
 
+/* The tables of `polywear roughness` (CSV, header row, numbers %.10g; lib/signal/
+ * roughness_tables.c). PW_EINVAL for NULL arguments, PW_EIO when the stream reports an error.
+ * Orders: order [1/rev], wavelength_m [m] (pi D / n), amplitude_m [m] (d_n), level_db
+ *   [dB re 1 um, peak], level_rms_db [dB re 1 um, rms], a_m, b_m [m], phase_rad [rad], one row
+ *   per pw_roughness_order.
+ * Bands: wavelength_centre_m, wavelength_lower_m, wavelength_upper_m [m], order_min,
+ *   order_max, n_orders [1], rms_m [m], level_db [dB re 1 um, rms], one row per
+ *   pw_roughness_band. */
+pw_status pw_roughness_orders_table_write(pw_context *ctx, FILE *f,
+                                          const pw_roughness_order *orders, size_t n);
+pw_status pw_roughness_bands_table_write(pw_context *ctx, FILE *f, const pw_roughness_band *bands,
+                                         size_t n);
+
 /* ==== Periodic profiles: harmonics, smoothing spline, periodic cubic spline ============== */
 /* The one harmonic convention of polywear (docs/units.md "Harmonics", docs/harmonics.md). A
  * 2π-periodic profile r(θ) (a wheel's radius deviation, a wear depth, a track period mapped to
