@@ -974,9 +974,72 @@ static void test_shared_model(pw_context *ctx)
     pw_model_destroy(m);
 }
 
+/* Everything written to f as a string (caller frees). */
+static char *slurp(FILE *f)
+{
+    long n = ftell(f);
+    rewind(f);
+    char *s = calloc((size_t)(n > 0 ? n : 0) + 1, 1);
+    if (s && n > 0 && fread(s, 1, (size_t)n, f) != (size_t)n) {
+        s[0] = '\0';
+    }
+    return s;
+}
+
+/* The mode table and the parameter list of `polywear modes` on a one-mode model whose numbers
+ * are known by hand: f = sqrt(k/m)/2pi, V = pi D f / n. */
+static void test_tables(pw_context *ctx)
+{
+    const double k = 1234.5, mass = 2.385;
+    char text[512];
+    snprintf(text, sizeof text,
+             "bodies:\n  m1: {mass: %.17g, cog: [0, 0, 0.7], dofs: [z]}\n"
+             "elements:\n  s: {kz: %.17g, instances: [{a: m1, b: ground, at: [0, 0, 0.7]}]}\n",
+             mass, k);
+    pw_model *m = load_text(ctx, text);
+    pw_modal *md = m ? run_modal(ctx, m, 0) : NULL;
+    PW_CHECK(md != NULL, "one-mode model");
+    if (md) {
+        double f = sqrt(k / mass) / (2 * PI), orders[2] = {8, 9.5}, D = 0.73;
+        pw_modal_table_config tc;
+        pw_modal_table_config_init(&tc);
+        PW_CHECK(!tc.damped && !tc.nominal && tc.n_orders == 0, "defaults");
+        tc.orders = orders;
+        tc.n_orders = 2;
+        tc.wheel_diameter_m = D;
+        tc.nominal = md; /* compared with itself: no shift */
+        FILE *fp = tmpfile();
+        PW_CHECK(pw_modal_table_write(ctx, fp, md, &tc) == PW_OK, "%s", pw_context_message(ctx));
+        char *got = slurp(fp);
+        char want[512];
+        snprintf(want, sizeof want,
+                 "mode,frequency_hz,damping_ratio,label,energy_share,nominal_frequency_hz,"
+                 "shift_hz,shift_percent,speed_kmh_order_8,speed_kmh_order_9.5\n"
+                 "1,%.12g,0,m1.bounce,1.000000,%.12g,0,0,%.10g,%.10g\n",
+                 f, f, 3.6 * PI * D * f / 8, 3.6 * PI * D * f / 9.5);
+        PW_CHECK(got && strcmp(got, want) == 0, "mode table\n got  %s want %s", got, want);
+        free(got);
+        fclose(fp);
+        tc.wheel_diameter_m = 0;
+        PW_CHECK(pw_modal_table_write(ctx, stdout, md, &tc) == PW_EINVAL, "orders need D");
+        fp = tmpfile();
+        PW_CHECK(pw_model_params_table_write(ctx, fp, m) == PW_OK, "%s", pw_context_message(ctx));
+        got = slurp(fp);
+        PW_CHECK(got && strncmp(got, "path,value,unit\n", 16) == 0, "parameter header: %s", got);
+        char row[128];
+        snprintf(row, sizeof row, "\nbodies.m1.mass,%.17g,kg\n", mass);
+        PW_CHECK(got && strstr(got, row) != NULL, "parameter row %s in\n%s", row, got);
+        free(got);
+        fclose(fp);
+    }
+    pw_modal_destroy(md);
+    pw_model_destroy(m);
+}
+
 int main(void)
 {
     pw_context *ctx = pw_context_create();
+    test_tables(ctx);
     test_sdof(ctx);
     test_2dof(ctx);
     test_chain(ctx);

@@ -11,6 +11,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -380,9 +381,65 @@ static void test_alloc_failure(void)
     PW_CHECK(failures == 5, "5 allocations in create fail one by one, got %d", failures);
 }
 
+/* Everything written to f as a string (caller frees). */
+static char *slurp(FILE *f)
+{
+    long n = ftell(f);
+    rewind(f);
+    char *s = calloc((size_t)(n > 0 ? n : 0) + 1, 1);
+    if (s && n > 0 && fread(s, 1, (size_t)n, f) != (size_t)n) {
+        s[0] = '\0';
+    }
+    return s;
+}
+
+/* The order and band tables of `polywear roughness`: header and a hand-made row each. */
+static void test_tables(void)
+{
+    pw_context *ctx = pw_context_create();
+    pw_roughness_order o = {.order = 9,
+                            .wavelength_m = 0.2548,
+                            .a_m = -4.25e-5,
+                            .b_m = 7.625e-5,
+                            .amplitude_m = 8.73e-5,
+                            .phase_rad = 2.0794,
+                            .level_db = 38.82,
+                            .level_rms_db = 35.8097};
+    FILE *f = tmpfile();
+    PW_CHECK(pw_roughness_orders_table_write(ctx, f, &o, 1) == PW_OK, "orders");
+    char *got = slurp(f);
+    const char *want = "order,wavelength_m,amplitude_m,level_db,level_rms_db,a_m,b_m,phase_rad\n"
+                       "9,0.2548,8.73e-05,38.82,35.8097,-4.25e-05,7.625e-05,2.0794\n";
+    PW_CHECK(got && strcmp(got, want) == 0, "order table\n got  %s want %s", got, want);
+    free(got);
+    fclose(f);
+    pw_roughness_band b = {.k = -6,
+                           .centre_m = 0.2511886432,
+                           .lower_m = 0.2238721139,
+                           .upper_m = 0.2818382931,
+                           .order_min = 9,
+                           .order_max = 10,
+                           .n_orders = 2,
+                           .rms_m = 6.25e-5,
+                           .level_db = 35.917};
+    f = tmpfile();
+    PW_CHECK(pw_roughness_bands_table_write(ctx, f, &b, 1) == PW_OK, "bands");
+    got = slurp(f);
+    want = "wavelength_centre_m,wavelength_lower_m,wavelength_upper_m,order_min,order_max,"
+           "n_orders,rms_m,level_db\n"
+           "0.2511886432,0.2238721139,0.2818382931,9,10,2,6.25e-05,35.917\n";
+    PW_CHECK(got && strcmp(got, want) == 0, "band table\n got  %s want %s", got, want);
+    free(got);
+    fclose(f);
+    PW_CHECK(pw_roughness_orders_table_write(ctx, NULL, &o, 1) == PW_EINVAL, "NULL file");
+    PW_CHECK(pw_roughness_bands_table_write(ctx, stdout, NULL, 1) == PW_EINVAL, "NULL bands");
+    pw_context_destroy(ctx);
+}
+
 int suite_roughness(void);
 int suite_roughness(void)
 {
+    test_tables();
     test_exact_polygon();
     test_parseval_random();
     test_band_by_hand();
