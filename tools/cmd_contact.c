@@ -149,25 +149,6 @@ static int parse_list(const char *opt, const char *text, double *out, int n)
     return 0;
 }
 
-static void print_num(FILE *f, const char *key, double v)
-{
-    if (isnan(v)) {
-        fprintf(f, "%s: null\n", key);
-    } else if (isinf(v)) {
-        fprintf(f, "%s: %s\n", key, v > 0 ? ".inf" : "-.inf");
-    } else {
-        /* Shortest of %.10g ... %.17g that reads back exactly: 0.46, not 0.46000000000000002. */
-        char buf[40];
-        for (int prec = 10; prec <= 17; prec++) {
-            snprintf(buf, sizeof buf, "%.*g", prec, v);
-            if (strtod(buf, NULL) == v) {
-                break;
-            }
-        }
-        fprintf(f, "%s: %s\n", key, buf);
-    }
-}
-
 int cmd_contact(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -397,49 +378,31 @@ int cmd_contact(int argc, char **argv)
         ex = cli_report(ctx);
         goto done;
     }
-    FILE *f = pw_output_file(out);
-    fprintf(f, "# polywear contact: wheel-rail contact patch and creep forces (docs/contact.md)\n"
-               "# SI units; forces and moment on the wheel, Kalker's sign convention\n");
-    fprintf(f, "version: \"%s\"\n", pw_version());
-    fprintf(f, "geometry: %s\n", have_semi ? "semi_axes" : "hertz");
-    print_num(f, "normal_force_n", hin.normal_force);
-    if (!have_semi) {
-        print_num(f, "wheel_radius_m", hin.wheel_rolling_radius);
-        print_num(f, "wheel_transverse_radius_m", hin.wheel_transverse_radius);
-        print_num(f, "rail_crown_radius_m", hin.rail_crown_radius);
+    pw_contact_report rep = {.semi_axes = have_semi,
+                             .input = hin,
+                             .patch = patch,
+                             .creepage = cr,
+                             .method = meth == METHOD_FASTSIM  ? PW_CREEP_FASTSIM
+                                       : meth == METHOD_POLACH ? PW_CREEP_POLACH
+                                                               : PW_CREEP_LINEAR,
+                             .saturation = sat ? PW_LINEAR_SHE : PW_LINEAR_UNBOUNDED,
+                             .hertz = hz,
+                             .c11 = c11,
+                             .c22 = c22,
+                             .c23 = c23,
+                             .result = res};
+    pw_fastsim_config_init(&rep.fastsim);
+    rep.fastsim.nx = (size_t)grid[0];
+    rep.fastsim.ny = (size_t)grid[1];
+    rep.fastsim.bound = bound ? PW_FASTSIM_BOUND_ELLIPTIC : PW_FASTSIM_BOUND_PARABOLIC;
+    pw_polach_config_init(&rep.polach);
+    rep.polach.k_a = red[0];
+    rep.polach.k_s = red[1];
+    rep.polach.with_spin = spin;
+    if (pw_contact_report_write(ctx, pw_output_file(out), &rep) != PW_OK) {
+        ex = cli_report(ctx);
+        goto done;
     }
-    print_num(f, "youngs_modulus_pa", E);
-    print_num(f, "shear_modulus_pa", patch.shear_modulus);
-    print_num(f, "poisson_ratio", nu);
-    print_num(f, "friction", mu);
-    print_num(f, "creepage_xi", cr.xi);
-    print_num(f, "creepage_eta", cr.eta);
-    print_num(f, "spin_per_m", cr.phi);
-    print_num(f, "speed_m_s", speed);
-    fprintf(f, "method: %s\n", method_names[meth]);
-    if (meth == METHOD_FASTSIM) {
-        fprintf(f, "grid_nx: %zu\ngrid_ny: %zu\nbound: %s\n", (size_t)grid[0], (size_t)grid[1],
-                bound_names[bound]);
-    } else if (meth == METHOD_POLACH) {
-        print_num(f, "polach_k_a", red[0]);
-        print_num(f, "polach_k_s", red[1]);
-        fprintf(f, "polach_spin: %s\n", spin ? "true" : "false");
-    } else {
-        fprintf(f, "saturation: %s\n", saturation_names[sat]);
-    }
-    print_num(f, "a_m", hz.a);
-    print_num(f, "b_m", hz.b);
-    print_num(f, "p0_pa", hz.p0);
-    print_num(f, "approach_m", hz.approach);
-    print_num(f, "normal_stiffness_n_per_m", hz.normal_stiffness);
-    print_num(f, "kalker_c11", c11);
-    print_num(f, "kalker_c22", c22);
-    print_num(f, "kalker_c23", c23);
-    print_num(f, "fx_n", res.fx);
-    print_num(f, "fy_n", res.fy);
-    print_num(f, "mz_nm", res.mz);
-    print_num(f, "frictional_power_w", res.power);
-    print_num(f, "adhesion_fraction", res.adhesion_fraction);
     if (pw_output_commit(ctx, out) != PW_OK) {
         out = NULL;
         ex = cli_report(ctx);

@@ -1020,8 +1020,85 @@ static void test_polach_linear(void)
     pw_context_destroy(ctx);
 }
 
+/* The document of `polywear contact` from a hand-made report: every key in its place, the
+ * shortest exact numbers, null for NaN, .inf for an infinite radius. */
+static void test_report(void)
+{
+    pw_context *ctx = pw_context_create();
+    pw_contact_report r;
+    memset(&r, 0, sizeof r);
+    r.input.normal_force = 70000;
+    r.input.wheel_rolling_radius = 0.46;
+    r.input.wheel_transverse_radius = INFINITY;
+    r.input.rail_crown_radius = 0.3;
+    r.input.youngs_modulus = 2.1e11;
+    r.input.poisson_ratio = 0.3;
+    r.patch.shear_modulus = 2.1e11 / 2.6;
+    r.patch.friction = 0.35;
+    r.creepage = (pw_creepage){0.001, -0.0005, 0.02, 25};
+    r.method = PW_CREEP_POLACH;
+    pw_polach_config_init(&r.polach);
+    r.polach.k_a = 0.8;
+    r.polach.k_s = 0.4;
+    r.hertz.a = 0.006125;
+    r.hertz.b = 0.0045;
+    r.hertz.p0 = 1.2125e9;
+    r.hertz.approach = NAN;
+    r.hertz.normal_stiffness = 1.5e9;
+    r.c11 = 4.5;
+    r.c22 = 3.875;
+    r.c23 = 1.25;
+    r.result = (pw_creep_result){-812.25, 1024.5, -3.875, 17.625, 0.75};
+    char want[4096];
+    snprintf(want, sizeof want,
+             "# polywear contact: wheel-rail contact patch and creep forces (docs/contact.md)\n"
+             "# SI units; forces and moment on the wheel, Kalker's sign convention\n"
+             "version: \"%s\"\ngeometry: hertz\nnormal_force_n: 70000\nwheel_radius_m: 0.46\n"
+             "wheel_transverse_radius_m: .inf\nrail_crown_radius_m: 0.3\n"
+             "youngs_modulus_pa: 2.1e+11\nshear_modulus_pa: 80769230769.23077\n"
+             "poisson_ratio: 0.3\nfriction: 0.35\ncreepage_xi: 0.001\ncreepage_eta: -0.0005\n"
+             "spin_per_m: 0.02\nspeed_m_s: 25\nmethod: polach\npolach_k_a: 0.8\n"
+             "polach_k_s: 0.4\npolach_spin: true\na_m: 0.006125\nb_m: 0.0045\n"
+             "p0_pa: 1212500000\napproach_m: null\nnormal_stiffness_n_per_m: 1500000000\n"
+             "kalker_c11: 4.5\nkalker_c22: 3.875\nkalker_c23: 1.25\nfx_n: -812.25\n"
+             "fy_n: 1024.5\nmz_nm: -3.875\nfrictional_power_w: 17.625\n"
+             "adhesion_fraction: 0.75\n",
+             pw_version());
+    FILE *f = tmpfile();
+    PW_CHECK(pw_contact_report_write(ctx, f, &r) == PW_OK, "%s", pw_context_message(ctx));
+    long n = ftell(f);
+    rewind(f);
+    char got[4096] = {0};
+    PW_CHECK(n > 0 && n < (long)sizeof got && fread(got, 1, (size_t)n, f) == (size_t)n, "read");
+    fclose(f);
+    PW_CHECK(strcmp(got, want) == 0, "report\n got:\n%s want:\n%s", got, want);
+    /* Semi-axes and FASTSIM: no radii, the grid instead of the Polach factors. */
+    r.semi_axes = 1;
+    r.method = PW_CREEP_FASTSIM;
+    pw_fastsim_config_init(&r.fastsim);
+    r.fastsim.nx = 30;
+    r.fastsim.ny = 20;
+    r.fastsim.bound = PW_FASTSIM_BOUND_ELLIPTIC;
+    f = tmpfile();
+    PW_CHECK(pw_contact_report_write(ctx, f, &r) == PW_OK, "%s", pw_context_message(ctx));
+    n = ftell(f);
+    rewind(f);
+    memset(got, 0, sizeof got);
+    PW_CHECK(n > 0 && n < (long)sizeof got && fread(got, 1, (size_t)n, f) == (size_t)n, "read");
+    fclose(f);
+    PW_CHECK(strstr(got, "geometry: semi_axes\nnormal_force_n: 70000\nyoungs_modulus_pa:") &&
+                 strstr(got, "method: fastsim\ngrid_nx: 30\ngrid_ny: 20\nbound: elliptic\na_m:"),
+             "semi-axes, fastsim:\n%s", got);
+    r.method = (pw_creep_method)7;
+    PW_CHECK(pw_contact_report_write(ctx, stdout, &r) == PW_EINVAL, "unknown method");
+    PW_CHECK(pw_contact_report_write(ctx, NULL, &r) == PW_EINVAL, "NULL file");
+    PW_CHECK(strcmp(pw_creep_method_name(PW_CREEP_LINEAR), "linear") == 0, "name");
+    pw_context_destroy(ctx);
+}
+
 int main(void)
 {
+    test_report();
     test_ellipke();
     test_hertz();
     test_kalker();

@@ -16,6 +16,7 @@
 #include "polywear/core.h"
 
 #include <stddef.h>
+#include <stdio.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -222,6 +223,42 @@ typedef enum {
 pw_status pw_kalker_linear_solve(pw_context *ctx, pw_linear_saturation saturation,
                                  const pw_contact_patch *patch, const pw_creepage *creep,
                                  pw_creep_result *out);
+
+/* ==== One contact's result as a document (`polywear contact`, docs/contact.md) ============ */
+
+typedef enum { PW_CREEP_FASTSIM, PW_CREEP_POLACH, PW_CREEP_LINEAR } pw_creep_method;
+
+/* "fastsim", "polach", "linear". */
+const char *pw_creep_method_name(pw_creep_method method);
+
+/* Everything one contact solve used and gave. */
+typedef struct {
+    int semi_axes;                   /* 1: the patch was given as semi-axes (no radii written;
+                                        approach and stiffness usually NaN); 0: Hertz from radii */
+    pw_hertz_input input;            /* normal_force [N], radii [m], youngs_modulus [Pa],
+                                        poisson_ratio [1] */
+    pw_contact_patch patch;          /* shear_modulus [Pa], friction [1] (a, b, N not written) */
+    pw_creepage creepage;            /* xi, eta [1], phi [1/m], speed [m/s] */
+    pw_creep_method method;          /* which of the three configs below is written */
+    pw_fastsim_config fastsim;       /* grid_nx, grid_ny, bound */
+    pw_polach_config polach;         /* polach_k_a, polach_k_s, polach_spin */
+    pw_linear_saturation saturation; /* saturation: none | she */
+    pw_hertz_result hertz;           /* a_m, b_m [m], p0_pa [Pa], approach_m [m],
+                                        normal_stiffness_n_per_m [N/m] */
+    double c11, c22, c23;            /* Kalker coefficients at a/b [1] (NaN: not known) */
+    pw_creep_result result;          /* fx_n, fy_n [N], mz_nm [N m], frictional_power_w [W],
+                                        adhesion_fraction [1] */
+} pw_contact_report;
+
+/* The YAML document: two comment lines, version, geometry, then in this order
+ * normal_force_n, (wheel_radius_m, wheel_transverse_radius_m, rail_crown_radius_m unless
+ * semi_axes), youngs_modulus_pa, shear_modulus_pa, poisson_ratio, friction, creepage_xi,
+ * creepage_eta, spin_per_m, speed_m_s, method and its settings, a_m, b_m, p0_pa, approach_m,
+ * normal_stiffness_n_per_m, kalker_c11, kalker_c22, kalker_c23, fx_n, fy_n, mz_nm,
+ * frictional_power_w, adhesion_fraction (SI). Numbers are the shortest %.10g..%.17g that reads
+ * back to the same double; NaN is null, infinities .inf/-.inf. PW_EINVAL for NULL arguments or
+ * an unknown method, PW_EIO when the stream reports an error. */
+pw_status pw_contact_report_write(pw_context *ctx, FILE *f, const pw_contact_report *report);
 
 #ifdef __cplusplus
 }
