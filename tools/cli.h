@@ -151,6 +151,12 @@ int cli_plot_close(pw_context *ctx, pw_output *out, int rc);
 /* cli_plot_open + pw_plot_create of `cfg` on the render path: 0 with *plot and *member set
  * (draw, then pw_plot_finish/destroy and cli_plot_close(member)), or an exit code with the
  * error reported and the member closed (*plot and *member NULL). */
+/* Panels 0..n_panels-1 of pl with one line each, ys[i] against x (n points), axis labels
+ * xlabel and ylabels[i], then pw_plot_write: 0 or the reported error's exit code (pl is
+ * left to the caller). */
+int cli_plot_stacked(pw_context *ctx, pw_plot *pl, size_t n_panels, const char *xlabel,
+                     const char *const *ylabels, const double *x, const double *const *ys,
+                     size_t n);
 int cli_plot_begin(pw_context *ctx, const char *path, const pw_plot_config *cfg, pw_plot **plot,
                    pw_output **member);
 
@@ -348,6 +354,19 @@ int cli_sim_compound(cli_sim *s, const char *option, const char *text);
  * usage error. */
 int cli_sim_alias_set(cli_sim *s, const cli_sim_alias *aliases, size_t n, const char *option,
                       const char *text);
+/* --outputs LIST of simulate: the PW_SIM_TABLE_* groups (radius, normal, patch, creepage,
+ * force, power, theta, sensors, all). 0 or a printed usage error. */
+int cli_parse_sim_outputs(const char *cmd, const char *text, unsigned *groups);
+/* --wheels LIST: wheel indices (at most max) into wheels[0..*n), or "all": *n = (size_t)-1.
+ * 0 or a printed usage error. */
+int cli_parse_wheel_list(const char *cmd, const char *text, size_t *wheels, size_t max, size_t *n);
+/* --polygon ORDER:DEPTH_MM[:PHASE_DEG][@WHEEL] of sweep: *wheel PW_SWEEP_ALL_WHEELS without
+ * @WHEEL. 0 or a printed usage error. */
+int cli_parse_polygon_at(const char *cmd, const char *text, pw_polygon *p, size_t *wheel);
+/* --speeds LO:HI:STEP [km/h], 0 < LO <= HI <= 540, STEP > 0: *n <= max speeds [m/s]
+ * LO + i STEP; lo, hi, step as given [km/h]. 0 or a printed usage error. */
+int cli_parse_speed_grid(const char *cmd, const char *text, double *speeds, size_t max, size_t *n,
+                         double *lo, double *hi, double *step);
 
 /* Subcommands: each returns a sysexits code. */
 int cmd_info(int argc, char **argv);

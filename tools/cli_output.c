@@ -341,3 +341,19 @@ void cli_progress_end(void)
     }
     progress_active = 0;
 }
+
+int cli_plot_stacked(pw_context *ctx, pw_plot *pl, size_t n_panels, const char *xlabel,
+                     const char *const *ylabels, const double *x, const double *const *ys, size_t n)
+{
+    for (size_t i = 0; i < n_panels; i++) {
+        pw_plot_panel pp;
+        pw_plot_panel_init(&pp);
+        pp.xlabel = xlabel;
+        pp.ylabel = ylabels[i];
+        if (pw_plot_set_panel(pl, i, &pp) != PW_OK ||
+            pw_plot_line(pl, i, x, ys[i], n, NULL, 0) != PW_OK) {
+            return cli_report(ctx);
+        }
+    }
+    return pw_plot_write(pl) != PW_OK ? cli_report(ctx) : 0;
+}

@@ -6,6 +6,7 @@
  */
 #include "cli.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -288,4 +289,95 @@ int cli_sim_alias_set(cli_sim *s, const cli_sim_alias *aliases, size_t n, const 
         }
     }
     return cli_usage_error(s->cmd, "option %s: no setting", oname);
+}
+
+/* ---- Simulation command arguments (simulate, sweep) ----------------------------------- */
+
+int cli_parse_sim_outputs(const char *cmd, const char *text, unsigned *groups)
+{
+    static const struct {
+        const char *name;
+        unsigned bits;
+    } g[] = {{"all", PW_SIM_TABLE_ALL},           {"radius", PW_SIM_TABLE_RADIUS},
+             {"normal", PW_SIM_TABLE_NORMAL},     {"patch", PW_SIM_TABLE_PATCH},
+             {"creepage", PW_SIM_TABLE_CREEPAGE}, {"force", PW_SIM_TABLE_FORCE},
+             {"power", PW_SIM_TABLE_POWER},       {"theta", PW_SIM_TABLE_THETA},
+             {"sensors", PW_SIM_TABLE_SENSORS}};
+    *groups = 0;
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", text);
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        size_t i = 0;
+        while (i < sizeof g / sizeof *g && strcmp(tok, g[i].name) != 0) {
+            i++;
+        }
+        if (i == sizeof g / sizeof *g) {
+            return cli_usage_error(cmd,
+                                   "option --outputs: unknown group '%s' (radius, normal, patch, "
+                                   "creepage, force, power, theta, sensors, all)",
+                                   tok);
+        }
+        *groups |= g[i].bits;
+    }
+    return 0;
+}
+
+int cli_parse_wheel_list(const char *cmd, const char *text, size_t *wheels, size_t max, size_t *n)
+{
+    *n = 0;
+    if (strcmp(text, "all") == 0) {
+        *n = (size_t)-1;
+        return 0;
+    }
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", text);
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        size_t w;
+        if (cli_parse_size(cmd, "--wheels", tok, &w) != 0) {
+            return CLI_EX_USAGE;
+        }
+        if (*n >= max) {
+            return cli_usage_error(cmd, "option --wheels: at most %zu wheels", max);
+        }
+        wheels[(*n)++] = w;
+    }
+    return *n ? 0 : cli_usage_error(cmd, "option --wheels: empty list");
+}
+
+int cli_parse_polygon_at(const char *cmd, const char *text, pw_polygon *p, size_t *wheel)
+{
+    char buf[128];
+    snprintf(buf, sizeof buf, "%s", text);
+    *wheel = PW_SWEEP_ALL_WHEELS;
+    char *at = strchr(buf, '@');
+    if (at) {
+        *at = '\0';
+        if (cli_parse_size(cmd, "--polygon (@WHEEL)", at + 1, wheel) != 0) {
+            return CLI_EX_USAGE;
+        }
+    }
+    return cli_parse_polygon(cmd, buf, p);
+}
+
+int cli_parse_speed_grid(const char *cmd, const char *text, double *speeds, size_t max, size_t *n,
+                         double *lo, double *hi, double *step)
+{
+    char tail = 0;
+    if (sscanf(text, "%lf:%lf:%lf%c", lo, hi, step, &tail) != 3 || !isfinite(*lo) ||
+        !isfinite(*hi) || !isfinite(*step) || !(*lo > 0) || !(*hi >= *lo) || !(*hi <= 540) ||
+        !(*step > 0)) {
+        return cli_usage_error(cmd,
+                               "option --speeds: expected LO:HI:STEP [km/h] with 0 < LO <= HI <= "
+                               "540 and STEP > 0, got '%s'",
+                               text);
+    }
+    double count = floor((*hi - *lo) / *step + 1e-9) + 1;
+    if (count > (double)max) {
+        return cli_usage_error(cmd, "option --speeds: %.0f speeds, at most %zu", count, max);
+    }
+    *n = (size_t)count;
+    for (size_t i = 0; i < *n; i++) {
+        speeds[i] = (*lo + *step * (double)i) / 3.6; /* km/h -> m/s at the I/O edge */
+    }
+    return 0;
 }

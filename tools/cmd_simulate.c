@@ -109,36 +109,6 @@ static void usage(FILE *f)
         "  --quiet, --verbose, --help, --version\n");
 }
 
-/* --outputs: the groups of the time-history table (pw_sim_table_config). */
-static int parse_outputs(const char *text, unsigned *groups)
-{
-    static const struct {
-        const char *name;
-        unsigned bits;
-    } g[] = {{"all", PW_SIM_TABLE_ALL},           {"radius", PW_SIM_TABLE_RADIUS},
-             {"normal", PW_SIM_TABLE_NORMAL},     {"patch", PW_SIM_TABLE_PATCH},
-             {"creepage", PW_SIM_TABLE_CREEPAGE}, {"force", PW_SIM_TABLE_FORCE},
-             {"power", PW_SIM_TABLE_POWER},       {"theta", PW_SIM_TABLE_THETA},
-             {"sensors", PW_SIM_TABLE_SENSORS}};
-    *groups = 0;
-    char buf[256];
-    snprintf(buf, sizeof buf, "%s", text);
-    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
-        size_t i = 0;
-        while (i < sizeof g / sizeof *g && strcmp(tok, g[i].name) != 0) {
-            i++;
-        }
-        if (i == sizeof g / sizeof *g) {
-            return cli_usage_error(CMD,
-                                   "option --outputs: unknown group '%s' (radius, normal, patch, "
-                                   "creepage, force, power, theta, sensors, all)",
-                                   tok);
-        }
-        *groups |= g[i].bits;
-    }
-    return 0;
-}
-
 typedef struct {
     pw_context *ctx;
     FILE *f;
@@ -170,28 +140,6 @@ static pw_status on_sample(void *user, const pw_sim_sample *s)
     return st;
 }
 
-static int parse_wheels(const char *text, run_state *rs)
-{
-    rs->n_wheels_out = 0;
-    if (strcmp(text, "all") == 0) {
-        rs->n_wheels_out = (size_t)-1;
-        return 0;
-    }
-    char buf[256];
-    snprintf(buf, sizeof buf, "%s", text);
-    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
-        size_t w;
-        if (cli_parse_size(CMD, "--wheels", tok, &w) != 0) {
-            return CLI_EX_USAGE;
-        }
-        if (rs->n_wheels_out >= MAX_WHEELS) {
-            return cli_usage_error(CMD, "option --wheels: at most %d wheels", MAX_WHEELS);
-        }
-        rs->wheels[rs->n_wheels_out++] = w;
-    }
-    return rs->n_wheels_out ? 0 : cli_usage_error(CMD, "option --wheels: empty list");
-}
-
 static int write_plot(pw_context *ctx, const char *path, run_state *rs, const char *sensor,
                       const char *wheel_name, double speed_kmh)
 {
@@ -204,13 +152,9 @@ static int write_plot(pw_context *ctx, const char *path, run_state *rs, const ch
     pc.title = title;
     pw_plot *pl = NULL;
     pw_output *member = NULL;
-    const char *render = path;
-    int rc = cli_plot_open(ctx, path, &member, &render);
+    int rc = cli_plot_begin(ctx, path, &pc, &pl, &member);
     if (rc != 0) {
         return rc;
-    }
-    if (pw_plot_create(ctx, render, &pc, &pl) != PW_OK) {
-        return cli_plot_close(ctx, member, cli_report(ctx));
     }
     static const char *const yl[4] = {"radius deviation [µm]", "frictional power [W]",
                                       "normal force [kN]", NULL};
@@ -229,19 +173,7 @@ static int write_plot(pw_context *ctx, const char *path, run_state *rs, const ch
         }
         ylabels[1] = "frictional power [kW]";
     }
-    for (size_t i = 0; i < 4 && rc == 0; i++) {
-        pw_plot_panel pp;
-        pw_plot_panel_init(&pp);
-        pp.xlabel = "time [s]";
-        pp.ylabel = ylabels[i];
-        if (pw_plot_set_panel(pl, i, &pp) != PW_OK ||
-            pw_plot_line(pl, i, rs->t, ys[i], rs->n, NULL, 0) != PW_OK) {
-            rc = cli_report(ctx);
-        }
-    }
-    if (rc == 0 && pw_plot_write(pl) != PW_OK) {
-        rc = cli_report(ctx);
-    }
+    rc = cli_plot_stacked(ctx, pl, 4, "time [s]", ylabels, rs->t, ys, rs->n);
     pw_plot_destroy(pl);
     return cli_plot_close(ctx, member, rc);
 }
@@ -372,10 +304,10 @@ int cmd_simulate(int argc, char **argv)
             rc = cli_sim_compound(&sim_opts, longopts[li].name, optarg);
             break;
         case OPT_OUTPUTS:
-            rc = parse_outputs(optarg, &rs.table.groups);
+            rc = cli_parse_sim_outputs(CMD, optarg, &rs.table.groups);
             break;
         case OPT_WHEELS:
-            rc = parse_wheels(optarg, &rs);
+            rc = cli_parse_wheel_list(CMD, optarg, rs.wheels, MAX_WHEELS, &rs.n_wheels_out);
             break;
         case OPT_PLOT:
             plot_path = optarg;
@@ -490,16 +422,17 @@ int cmd_simulate(int argc, char **argv)
     if (plot_path) {
         rs.want_plot = 1;
         rs.cap = (size_t)(duration / cfg.output.dt_s) + 2;
-        rs.t = calloc(rs.cap, sizeof(double));
-        rs.r = calloc(rs.cap, sizeof(double));
-        rs.P = calloc(rs.cap, sizeof(double));
-        rs.N = calloc(rs.cap, sizeof(double));
-        rs.acc = calloc(rs.cap, sizeof(double));
-        if (!rs.t || !rs.r || !rs.P || !rs.N || !rs.acc) {
+        /* One block for the five series: time, radius, power, normal force, acceleration. */
+        rs.t = calloc(5 * rs.cap, sizeof(double));
+        if (!rs.t) {
             fprintf(stderr, "polywear: simulate: error: out of memory for the plot series\n");
             rc = CLI_EX_SOFTWARE;
             goto done;
         }
+        rs.r = rs.t + rs.cap;
+        rs.P = rs.r + rs.cap;
+        rs.N = rs.P + rs.cap;
+        rs.acc = rs.N + rs.cap;
     }
     if (cli_output_open(ctx, out_path, &out) != PW_OK) {
         rc = cli_report(ctx);
@@ -594,10 +527,6 @@ done:
     pw_model_destroy(model);
     pw_wheel_profile_destroy(prof);
     free(rs.t);
-    free(rs.r);
-    free(rs.P);
-    free(rs.N);
-    free(rs.acc);
     rc = cli_outputs_end(ctx, rc);
     pw_context_destroy(ctx);
     return rc;

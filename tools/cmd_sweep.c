@@ -106,45 +106,6 @@ static void usage(FILE *f)
                "  --quiet, --verbose, --help, --version\n");
 }
 
-static int parse_polygon(const char *text, pw_polygon *p, size_t *wheel)
-{
-    char buf[128];
-    snprintf(buf, sizeof buf, "%s", text);
-    *wheel = PW_SWEEP_ALL_WHEELS;
-    char *at = strchr(buf, '@');
-    if (at) {
-        *at = '\0';
-        if (cli_parse_size(CMD, "--polygon (@WHEEL)", at + 1, wheel) != 0) {
-            return CLI_EX_USAGE;
-        }
-    }
-    return cli_parse_polygon(CMD, buf, p);
-}
-
-/* LO:HI:STEP [km/h] -> speeds [m/s]. */
-static int parse_speeds(const char *text, double *speeds, size_t *n, double *lo, double *hi,
-                        double *step)
-{
-    char tail = 0;
-    if (sscanf(text, "%lf:%lf:%lf%c", lo, hi, step, &tail) != 3 || !isfinite(*lo) ||
-        !isfinite(*hi) || !isfinite(*step) || !(*lo > 0) || !(*hi >= *lo) || !(*hi <= 540) ||
-        !(*step > 0)) {
-        return cli_usage_error(CMD,
-                               "option --speeds: expected LO:HI:STEP [km/h] with 0 < LO <= HI <= "
-                               "540 and STEP > 0, got '%s'",
-                               text);
-    }
-    double count = floor((*hi - *lo) / *step + 1e-9) + 1;
-    if (count > MAX_SPEEDS) {
-        return cli_usage_error(CMD, "option --speeds: %.0f speeds, at most %d", count, MAX_SPEEDS);
-    }
-    *n = (size_t)count;
-    for (size_t i = 0; i < *n; i++) {
-        speeds[i] = (*lo + *step * (double)i) / 3.6; /* km/h -> m/s at the I/O edge */
-    }
-    return 0;
-}
-
 static int parse_contact(pw_context *ctx, const char *opt, const char *name, int allow_same,
                          pw_sim_contact *out)
 {
@@ -325,13 +286,14 @@ int cmd_sweep(int argc, char **argv)
     while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
         switch (c) {
         case OPT_SPEEDS:
-            rc = parse_speeds(optarg, speeds, &n_speeds, &lo_kmh, &hi_kmh, &step_kmh);
+            rc = cli_parse_speed_grid(CMD, optarg, speeds, MAX_SPEEDS, &n_speeds, &lo_kmh, &hi_kmh,
+                                      &step_kmh);
             break;
         case OPT_POLYGON:
             if (n_terms >= MAX_TERMS) {
                 rc = cli_usage_error(CMD, "at most %d --polygon terms", MAX_TERMS);
             } else {
-                rc = parse_polygon(optarg, &terms[n_terms], &term_wheel[n_terms]);
+                rc = cli_parse_polygon_at(CMD, optarg, &terms[n_terms], &term_wheel[n_terms]);
                 n_terms += rc == 0;
             }
             break;
