@@ -18,7 +18,7 @@
 
 int cli_verbosity = 1;
 
-static void message_to_stderr(void *user, pw_message_level level, const char *text)
+void cli_message_to_stderr(void *user, pw_message_level level, const char *text)
 {
     (void)user;
     char mapped[2048];
@@ -40,7 +40,7 @@ pw_context *cli_context_create(void)
         fprintf(stderr, "polywear: error: out of memory\n");
         return NULL;
     }
-    pw_context_set_message_handler(ctx, message_to_stderr, NULL);
+    pw_context_set_message_handler(ctx, cli_message_to_stderr, NULL);
     return ctx;
 }
 

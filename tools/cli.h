@@ -29,6 +29,9 @@ extern int cli_verbosity;
 
 /* A context whose notes and warnings go to stderr as "polywear: note: ..." (unless quiet). */
 pw_context *cli_context_create(void);
+/* The message handler of cli_context_create ("polywear: warning: TEXT", notes unless quiet,
+ * progress when verbose), for a command that wraps it for one call. */
+void cli_message_to_stderr(void *user, pw_message_level level, const char *text);
 
 /* Copy `in` to `out` (size bytes) with the temporary of every figure being drawn replaced by
  * the file the user asked for (cli_plot_open), so that messages name the target. */

@@ -172,20 +172,17 @@ int cmd_peaks(int argc, char **argv)
     cli_spectra s;
     memset(&s, 0, sizeof s);
     pw_psd_consumer *ps = NULL;
-    pw_table *table = NULL;
-    double *table_freq = NULL;
+    pw_psd_table *table = NULL;
     pw_campaign *campaign = NULL;
-    cli_psd_sidecar *side = calloc(1, sizeof *side);
-    if (!side) {
-        pw_context_destroy(ctx);
-        return CLI_EX_SOFTWARE;
-    }
-    int is_table = cli_is_psd_table(in.path);
+    cli_psd_sidecar sidecar;
+    cli_psd_sidecar *side = &sidecar;
+    memset(side, 0, sizeof *side);
+    int is_table = pw_psd_table_detect(in.path);
     if (is_table) {
         if (welch.given) {
             cli_warn("%s is a PSD table: the Welch options are ignored", in.path);
         }
-        rc = cli_load_psd_table(ctx, &in, &s, &table, &table_freq, side);
+        rc = cli_load_psd_table(ctx, &in, &s, &table, side);
     } else {
         rc = compute_psds(ctx, &in, &welch, &ps, &s, &campaign);
     }
@@ -266,10 +263,8 @@ int cmd_peaks(int argc, char **argv)
         }
     }
     cli_spectra_free(&s);
-    free(side);
     pw_psd_consumer_destroy(ps);
-    free(table_freq);
-    pw_table_destroy(table);
+    pw_psd_table_destroy(table);
     pw_campaign_destroy(campaign);
     rc = cli_outputs_end(ctx, rc);
     pw_context_destroy(ctx);

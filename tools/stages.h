@@ -161,28 +161,20 @@ void cli_peaks_thresholds(FILE *f, const cli_spectra *s);
 
 /* ---- A PSD table as input (peaks_table.c) --------------------------------------------- */
 
-/* What the sidecar `<PSD.csv>.yaml` of a `polywear psd` table says (docs/peaks.md, "PSD
- * tables"): run names, Welch settings and segments per run, channel units. */
-#define SIDE_MAX_RUNS 256
+/* What `polywear peaks` records of a PSD table's sidecar `<PSD.csv>.yaml` (docs/peaks.md, "PSD
+ * tables"); the library's pw_psd_table holds the rest. */
 typedef struct {
     int found;         /* 1 when a sidecar was read and matches the table */
-    char path[4096];   /* the sidecar's path */
-    int plain_columns; /* column_naming "<channel>": one run, named in runs[0] */
+    const char *path;  /* the sidecar's path (owned by the table), NULL when not found */
     pw_psd_config cfg; /* window, nperseg, noverlap, nfft, average */
     double fs_hz;      /* [Hz] */
-    char run[SIDE_MAX_RUNS][128];
-    size_t segments[SIDE_MAX_RUNS];
-    size_t n_runs;
-    char ch_name[CLI_MAX_CHANNELS][128], ch_unit[CLI_MAX_CHANNELS][32];
-    size_t n_ch;
 } cli_psd_sidecar;
 
-/* 1 when the file's header starts with frequency_hz (a PSD table). */
-int cli_is_psd_table(const char *path);
-/* Load the table of in->path into s (spectra borrow the table's columns; *freq is a copy
- * the caller frees) and read its sidecar into *side. 0 or an exit code (printed). */
-int cli_load_psd_table(pw_context *ctx, const cli_input *in, cli_spectra *s, pw_table **table,
-                       double **freq, cli_psd_sidecar *side);
+/* Load the table of in->path with its sidecar and the selection of in (pw_psd_table_load)
+ * into s (the spectra borrow the table's columns and units) and *side. 0 or an exit code
+ * (printed). */
+int cli_load_psd_table(pw_context *ctx, const cli_input *in, cli_spectra *s, pw_psd_table **table,
+                       cli_psd_sidecar *side);
 
 /* ---- Campbell outputs (campbell_out.c) --------------------------------------------------- */
 

@@ -463,6 +463,86 @@ const pw_psd_settings_info *pw_psd_settings_get(const pw_psd_settings *settings)
 /* NULL is a no-op. */
 void pw_psd_settings_destroy(pw_psd_settings *settings);
 
+/* ---- PSD tables (the CSV of `polywear psd`, with its sidecar) ---------------------------
+ *
+ * A Welch PSD table as `polywear psd` writes it (docs/formats.md, docs/peaks.md "PSD tables"):
+ * a column frequency_hz [Hz] and one column per spectrum, named `<channel>` (one run) or
+ * `<run>:<channel>` (several runs), values in (m/s^2)^2/Hz; next to it the settings sidecar
+ * `<table>.yaml`, read with pw_psd_settings_load when present. The sidecar names the run of
+ * plain `<channel>` columns and gives the Welch settings, every run's segment count and every
+ * channel's measured unit. A sidecar that does not parse or does not describe the table (its
+ * fs/nfft is not the table's step: a stale file) is not an error: the table is loaded
+ * without it and the context's message handler gets one PW_MSG_WARNING,
+ *   "FILE:LINE:COL: MESSAGE; the sidecar is ignored: no run names, Welch segment count unknown"
+ * (the sidecar's error with its location; "FILE: MESSAGE; ..." when the error has no line). */
+
+/* 1 when the file's first line is a header starting with the cell frequency_hz followed by
+ * one of the delimiters , ; TAB | (after an optional UTF-8 BOM): the way `polywear peaks`
+ * tells a PSD table from measurements. 0 otherwise, also for a file that cannot be opened. */
+int pw_psd_table_detect(const char *path);
+
+/* Which spectra to keep, and whether to read the sidecar. */
+typedef struct {
+    const char *run; /* keep the spectra of this run only (the name from the `<run>:` prefix or
+                        the sidecar; "" for plain columns without a sidecar); NULL: all runs */
+    const char *const *channels; /* keep a spectrum when its channel name or its full column
+                                    name is listed; NULL or n_channels 0: all */
+    size_t n_channels;
+    int use_sidecar; /* 1 (default): read <path>.yaml when it exists; 0: ignore it */
+} pw_psd_table_config;
+
+/* All runs, all channels, sidecar read. */
+void pw_psd_table_config_init(pw_psd_table_config *cfg);
+
+/* One spectrum (column) of a PSD table. Strings and values are owned by the table. */
+typedef struct {
+    const char *column;   /* the column's header cell ("m06:bogie_z", "bogie_z") */
+    const char *run;      /* run name: the `<run>:` prefix, else the sidecar's run for plain
+                             columns, else "" */
+    const char *channel;  /* channel name: the column name after the first ':' (or all of it) */
+    const char *unit;     /* the channel's measured unit from the sidecar ("g", "m/s^2"), NULL
+                             if not known; the values are SI whatever it says */
+    size_t segments;      /* Welch segments averaged for its run (sidecar), 0 if not known */
+    size_t run_index;     /* 0-based index of its run among the runs kept, in the order of
+                             their first column */
+    const double *values; /* pw_psd_table_bins() values [(m/s^2)^2/Hz], finite */
+} pw_psd_spectrum_info;
+
+typedef struct pw_psd_table pw_psd_table;
+
+/* Load the PSD table `path` (the table reader of pw_table_load: same dialect, every cell a
+ * finite number) and, when cfg->use_sidecar and `<path>.yaml` can be opened, its sidecar
+ * (checked against the table's step f[1] - f[0]; see above for a sidecar that is ignored).
+ *   cfg : selection and sidecar use; NULL: pw_psd_table_config_init defaults
+ * Spectra keep the table's column order; frequency_hz may be any column. Errors: PW_ENOENT /
+ * PW_EIO for the table, PW_EDATA located FILE:LINE:COL with the column as field for a cell
+ * that is missing or not a number, or a row of the wrong length; PW_EDATA at the header
+ * (LINE:1) for a header without a frequency_hz column; PW_EDATA at 1:1 "no PSD column
+ * selected" when no column is left after the selection; PW_ENOMEM. */
+pw_status pw_psd_table_load(pw_context *ctx, const char *path, const pw_psd_table_config *cfg,
+                            pw_psd_table **out);
+
+/* NULL is a no-op. */
+void pw_psd_table_destroy(pw_psd_table *table);
+
+const char *pw_psd_table_path(const pw_psd_table *table);
+size_t pw_psd_table_bins(const pw_psd_table *table);
+/* The frequency axis [Hz], pw_psd_table_bins() values as written in the table. */
+const double *pw_psd_table_frequencies(const pw_psd_table *table);
+/* Spectra kept after the selection, >= 1. */
+size_t pw_psd_table_count(const pw_psd_table *table);
+/* Spectrum i < pw_psd_table_count(), NULL beyond. */
+const pw_psd_spectrum_info *pw_psd_table_spectrum(const pw_psd_table *table, size_t i);
+/* Distinct runs among the spectra kept (run_index < this). */
+size_t pw_psd_table_run_count(const pw_psd_table *table);
+/* Name of run index r (pw_psd_spectrum_info.run_index), NULL beyond. */
+const char *pw_psd_table_run(const pw_psd_table *table, size_t r);
+/* The sidecar's contents when it was read and matches the table, else NULL (no sidecar, a
+ * sidecar ignored, or use_sidecar 0). */
+const pw_psd_settings_info *pw_psd_table_settings(const pw_psd_table *table);
+/* Path of the sidecar that was read, NULL when pw_psd_table_settings() is NULL. */
+const char *pw_psd_table_sidecar_path(const pw_psd_table *table);
+
 /* ---- Output files: written to a temporary, renamed into place on commit ------------- */
 
 typedef struct pw_output pw_output;
