@@ -15,6 +15,7 @@ int suite_profile(void);
 int suite_peaks(void);
 int suite_campaign_write(void);
 int suite_yaml(void);
+int suite_psd_table(void);
 
 int main(void)
 {
@@ -30,6 +31,7 @@ int main(void)
     failed += suite_peaks();
     failed += suite_campaign_write();
     failed += suite_yaml();
+    failed += suite_psd_table();
     fprintf(stderr, "test_io: %d suite(s) failed\n", failed);
     return failed ? 1 : 0;
 }
