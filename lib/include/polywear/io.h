@@ -1,7 +1,7 @@
 /*
  * polywear/io.h — one owner per file format: campaign description (YAML, load and save),
  * streaming CSV ingest with documented repairs, small-table CSV loading, wheel profiles, peak
- * tables, PSD table settings, atomic output files.
+ * tables, PSD tables and their settings, atomic output files.
  *
  * Units: everything handed out is SI (accelerations m/s^2, speed m/s, time s, angles rad,
  * radius deviations m); the units written in the files (g, mg, km/h, deg, mm, um, ...) are
