@@ -31,8 +31,50 @@ enum {
     OPT_OUTPUT_CONTACT,
     OPT_DT_OUT,
     OPT_RTOL,
-    OPT_PLOT
+    OPT_PLOT,
+    OPT_SET,
+    OPT_LIST_SETTINGS
 };
+
+/* Options that set one simulation setting: their --help lines come from the settings tables. */
+static const cli_sim_alias aliases[] = {
+    {"--dt-out", "S", "output.dt_s"},
+    {"--rtol", "X", "solver.rtol"},
+};
+
+/* The --help line of a sweep setting, from the sweep's table. */
+static void sweep_help(FILE *f, const char *lead, const char *key)
+{
+    size_t n;
+    const pw_setting *rows = pw_sweep_settings(&n);
+    const pw_setting *row = pw_settings_find(rows, n, key);
+    char help[512];
+    pw_setting_format_help(row, help, sizeof help);
+    char text[640];
+    snprintf(text, sizeof text, "%s (%s)", help, key);
+    cli_help_line(f, lead, text);
+}
+
+/* Set a sweep.* key (the sweep's table) or a simulation key (--set, the options). */
+static int sweep_set(cli_sim *sim, pw_sweep_config *cfg, const char *opt, const char *key,
+                     const char *text)
+{
+    if (strncmp(key, "sweep.", 6) != 0) {
+        return cli_sim_set(sim, opt, key, text);
+    }
+    pw_context *ctx = pw_context_create();
+    if (!ctx) {
+        return CLI_EX_SOFTWARE;
+    }
+    size_t n;
+    const pw_setting *rows = pw_sweep_settings(&n);
+    int rc = 0;
+    if (pw_settings_set(ctx, rows, n, cfg, key, text) != PW_OK) {
+        rc = cli_usage_error(CMD, "option %s: %s", opt, pw_context_message(ctx));
+    }
+    pw_context_destroy(ctx);
+    return rc;
+}
 
 static void usage(FILE *f)
 {
@@ -46,21 +88,22 @@ static void usage(FILE *f)
             "  --polygon N:DEPTH_MM[:PHASE_DEG][@WHEEL]  add r += depth cos(N theta - phase)\n"
             "                           to every wheel, or to wheel WHEEL only (0 = wheelset_1\n"
             "                           left, 1 = right, ...); repeatable\n"
-            "  --settle-s S             discarded start [s], >= 0 (default 0.5)\n"
-            "  --duration S             measurement time per speed [s], > 0 (default 2): the\n"
-            "                           Sperling window; means over its whole revolutions\n"
             "  --contact M              creep model in the equations: polach (default),\n"
             "                           fastsim, linear\n"
             "  --output-contact M       model for the recorded powers: fastsim (default,\n"
             "                           20x20), polach, linear, same\n"
             "  --band LO:HI             Sperling band [Hz] (default 0.5:30)\n"
-            "  --weighting W            Sperling weighting: rational (default) or table\n"
-            "  --dt-out S               output step [s] (default 1e-4)\n"
-            "  --rtol X                 integrator relative tolerance (default 1e-6)\n"
-            "  -o, --output FILE.csv    results ('-' = stdout, default); sidecar FILE.csv.yaml\n"
-            "  --plot FILE.png|svg      ride index (carbody sensors), rms acceleration (other\n"
-            "                           sensors) and mean frictional power vs speed\n"
-            "  --quiet, --verbose, --help, --version\n");
+            "  --weighting W            Sperling weighting: rational (default) or table\n");
+    sweep_help(f, "  --settle-s S", "sweep.settle_s");
+    sweep_help(f, "  --duration S", "sweep.measure_s");
+    cli_sim_help(f, aliases, sizeof aliases / sizeof *aliases);
+    cli_help_line(f, "",
+                  "--set also takes the sweep's keys sweep.settle_s, sweep.measure_s and "
+                  "sweep.profile_points");
+    fprintf(f, "  -o, --output FILE.csv    results ('-' = stdout, default); sidecar FILE.csv.yaml\n"
+               "  --plot FILE.png|svg      ride index (carbody sensors), rms acceleration (other\n"
+               "                           sensors) and mean frictional power vs speed\n"
+               "  --quiet, --verbose, --help, --version\n");
 }
 
 static int parse_polygon(const char *text, pw_polygon *p, size_t *wheel)
@@ -343,6 +386,8 @@ int cmd_sweep(int argc, char **argv)
         {"weighting", required_argument, NULL, CLI_OPT_WEIGHTING},
         {"dt-out", required_argument, NULL, OPT_DT_OUT},
         {"rtol", required_argument, NULL, OPT_RTOL},
+        {"set", required_argument, NULL, OPT_SET},
+        {"list-settings", no_argument, NULL, OPT_LIST_SETTINGS},
         {"plot", required_argument, NULL, OPT_PLOT},
         {"output", required_argument, NULL, 'o'},
         {"quiet", no_argument, NULL, CLI_OPT_QUIET},
@@ -361,6 +406,8 @@ int cmd_sweep(int argc, char **argv)
     pw_sweep_config cfg;
     pw_sweep_config_init(&cfg);
     cfg.profile_points = PROFILE_POINTS;
+    cli_sim sim_opts;
+    cli_sim_init(&sim_opts, CMD, &cfg.sim);
     int rc = 0;
     optind = 1;
     opterr = 0;
@@ -379,18 +426,10 @@ int cmd_sweep(int argc, char **argv)
             }
             break;
         case OPT_SETTLE:
-            rc = cli_parse_double(CMD, "--settle-s", optarg, &cfg.settle_s) ? CLI_EX_USAGE : 0;
-            if (!rc && !(cfg.settle_s >= 0 && cfg.settle_s <= 1e4)) {
-                rc = cli_usage_error(CMD, "option --settle-s: must be in [0, 1e4] s, got %s",
-                                     optarg);
-            }
+            rc = sweep_set(&sim_opts, &cfg, "--settle-s", "sweep.settle_s", optarg);
             break;
         case OPT_DURATION:
-            rc = cli_parse_double(CMD, "--duration", optarg, &cfg.measure_s) ? CLI_EX_USAGE : 0;
-            if (!rc && !(cfg.measure_s > 0 && cfg.measure_s <= 1e4)) {
-                rc = cli_usage_error(CMD, "option --duration: must be in (0, 1e4] s, got %s",
-                                     optarg);
-            }
+            rc = sweep_set(&sim_opts, &cfg, "--duration", "sweep.measure_s", optarg);
             break;
         case OPT_CONTACT:
             contact_name = optarg;
@@ -403,11 +442,25 @@ int cmd_sweep(int argc, char **argv)
             rc = cli_sperling_option(&cfg.sperling, CMD, c, optarg) < 0 ? CLI_EX_USAGE : 0;
             break;
         case OPT_DT_OUT:
-            rc = cli_parse_double(CMD, "--dt-out", optarg, &cfg.sim.dt_out_s) ? CLI_EX_USAGE : 0;
+            rc = cli_sim_set(&sim_opts, "--dt-out", "output.dt_s", optarg);
             break;
         case OPT_RTOL:
-            rc = cli_parse_double(CMD, "--rtol", optarg, &cfg.sim.rtol) ? CLI_EX_USAGE : 0;
+            rc = cli_sim_set(&sim_opts, "--rtol", "solver.rtol", optarg);
             break;
+        case OPT_SET: {
+            const char *eq = strchr(optarg, '=');
+            char key[128];
+            if (!eq || eq == optarg || (size_t)(eq - optarg) >= sizeof key) {
+                rc = cli_usage_error(CMD, "option --set: expected KEY=VALUE, got '%s'", optarg);
+                break;
+            }
+            snprintf(key, sizeof key, "%.*s", (int)(eq - optarg), optarg);
+            rc = sweep_set(&sim_opts, &cfg, "--set", key, eq + 1);
+            break;
+        }
+        case OPT_LIST_SETTINGS:
+            cli_sim_list_settings(stdout);
+            return 0;
         case OPT_PLOT:
             plot_path = optarg;
             break;
@@ -466,9 +519,9 @@ int cmd_sweep(int argc, char **argv)
     mark marks[MAX_MARKS];
     size_t n_marks = 0;
     if ((contact_name &&
-         (rc = parse_contact(ctx, "--contact", contact_name, 0, &cfg.sim.contact))) ||
+         (rc = parse_contact(ctx, "--contact", contact_name, 0, &cfg.sim.contact.model))) ||
         (out_contact_name && (rc = parse_contact(ctx, "--output-contact", out_contact_name, 1,
-                                                 &cfg.sim.output_contact)))) {
+                                                 &cfg.sim.contact.output_model)))) {
         goto done;
     }
     if (pw_model_load(ctx, model_path, &model) != PW_OK) {
@@ -477,6 +530,7 @@ int cmd_sweep(int argc, char **argv)
     }
     cfg.speeds_mps = speeds;
     cfg.n_speeds = n_speeds;
+    cfg.sim.profile.max_points = cfg.profile_points; /* what the sweep uses (and records) */
     cfg.polygons = terms;
     cfg.n_polygons = n_terms;
     cfg.polygon_wheel = term_wheel;
@@ -506,7 +560,8 @@ int cmd_sweep(int argc, char **argv)
     }
     rs.f = pw_output_file(out);
     write_header(rs.f, model, rs.n_sensors, rs.n_wheels);
-    pw_status st = pw_sweep_run(sw, on_point, &rs);
+    pw_sweep_set_point_fn(sw, on_point, &rs);
+    pw_status st = pw_sweep_run(sw);
     cli_progress_end();
     if (st != PW_OK) {
         if (st == PW_EIO) {
@@ -538,7 +593,13 @@ int cmd_sweep(int argc, char **argv)
                     pw_model_name(model));
             fprintf(f, "speeds_kmh: {lo: %.15g, hi: %.15g, step: %.15g, count: %zu}\n", lo_kmh,
                     hi_kmh, step_kmh, n_speeds);
-            fprintf(f, "settle_s: %.15g\nmeasure_s: %.15g\n", cfg.settle_s, cfg.measure_s);
+            {
+                size_t n;
+                const pw_setting *rows = pw_sweep_settings(&n);
+                char lines[1024];
+                pw_settings_format_yaml(rows, n, &cfg, "", lines, sizeof lines);
+                fputs(lines, f);
+            }
             fprintf(f,
                     "averaging: \"whole revolutions of the reference wheel inside the measurement "
                     "time (rms, mean power, normal-force extremes)\"\n");
@@ -557,24 +618,24 @@ int cmd_sweep(int argc, char **argv)
             fprintf(f, "excitation: \"f = n V / (pi D) of the dominant order\"\n");
             fprintf(f, "profile_grid_points: %d\nprofile_interpolation: periodic cubic spline\n",
                     PROFILE_POINTS);
-            fprintf(f, "profile_ramp_s: %.15g\n", sc_->profile_ramp_s);
-            fprintf(f, "dt_out_s: %.15g\nmethod: %s\nerk_order: %d\nrtol: %.15g\natol: %.15g\n",
-                    sc_->dt_out_s, pw_sim_method_name(sc_->method), sc_->erk_order, sc_->rtol,
-                    sc_->atol);
-            fprintf(f, "contact: %s\noutput_contact: %s\n", pw_sim_contact_name(sc_->contact),
-                    pw_sim_contact_name(sc_->output_contact));
-            fprintf(f, "fastsim_grid: [%zu, %zu]\noutput_fastsim_grid: [%zu, %zu]\n",
-                    sc_->fastsim.nx, sc_->fastsim.ny, sc_->output_fastsim.nx,
-                    sc_->output_fastsim.ny);
-            fprintf(f, "contact_angle: \"atan(conicity) of the model\"\n");
-            fprintf(f, "track: rigid\ntrack_irregularity: none\n");
+            /* Every simulation setting but the speed (the sweep's list), one line per table
+             * row (docs/settings.md). */
+            if (cli_sim_sidecar(f, sc_, 0) != 0) {
+                rc = CLI_EX_SOFTWARE;
+            }
+            fprintf(f, "contact_angle: \"%s\"\n",
+                    isnan(sc_->contact.angle_rad) ? "atan(conicity) of the model"
+                                                  : "given (contact.angle_rad)");
+            fprintf(f, "track: rigid\ntrack_irregularity: %s\n",
+                    sc_->track.av > 0 || sc_->track.harmonic_wavelength_m > 0 ? "\"track.*\""
+                                                                              : "none");
             fprintf(f,
                     "sperling: {weighting: %s, method: %s, band_hz: [%.15g, %.15g], window_s: "
                     "%.15g, fs_hz: %.15g}\n",
                     cfg.sperling.weighting == PW_SPERLING_TABLE ? "table" : "rational",
                     cfg.sperling.method == PW_SPERLING_LINES ? "lines" : "rms",
                     cfg.sperling.band_lo_hz, cfg.sperling.band_hi_hz, cfg.measure_s,
-                    1.0 / sc_->dt_out_s);
+                    1.0 / sc_->output.dt_s);
             fprintf(f, "sensors:\n");
             for (size_t k = 0; k < rs.n_sensors; k++) {
                 fprintf(f, "  %s: {direction: %s, body: %s}\n", pw_model_sensor_name(model, k),

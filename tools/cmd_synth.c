@@ -55,12 +55,13 @@ static pw_status on_frame(void *user, size_t index, double t, double speed_mps,
     return ferror(fs->f) ? PW_EIO : PW_OK;
 }
 
-static void on_progress(void *user, double done, double total)
+static pw_status on_progress(void *user, double done, double total)
 {
     frame_state *fs = user;
     if (fs->tty) {
         cli_progress(fs->label, done, total);
     }
+    return PW_OK;
 }
 
 static double now_s(void)
@@ -176,7 +177,9 @@ int cmd_synth(int argc, char **argv)
         snprintf(fs.label, sizeof fs.label, "synth %s", pw_synth_run_name(sy, i));
         double t0 = now_s();
         pw_status st = pw_synth_write_csv_header(ctx, sy, fs.f);
-        st = st ? st : pw_synth_run(sy, i, on_frame, on_progress, &fs);
+        pw_synth_set_frame_fn(sy, on_frame, &fs);
+        pw_synth_set_progress_fn(sy, on_progress, &fs);
+        st = st ? st : pw_synth_run(sy, i);
         if (fs.tty) {
             cli_progress_end();
         }
@@ -243,6 +246,13 @@ int cmd_synth(int argc, char **argv)
     fprintf(cli_sidecar_file(sc), "output_folder: \"%s\"\n", outdir);
     if (pw_synth_write_settings(ctx, sy, cli_sidecar_file(sc)) != PW_OK) {
         rc = CLI_EX_IOERR;
+    }
+    /* Every simulation setting as one line per table row (docs/settings.md); the speed table
+     * and the track seed of each run are listed under runs. */
+    fprintf(cli_sidecar_file(sc),
+            "# simulation settings of every run (speed and track_seed: per run)\n");
+    if (rc == 0 && cli_sim_sidecar(cli_sidecar_file(sc), pw_synth_sim_config(sy), 0) != 0) {
+        rc = CLI_EX_SOFTWARE;
     }
     {
         int sr = cli_sidecar_close(ctx, sc);

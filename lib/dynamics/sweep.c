@@ -24,6 +24,7 @@
 #include "dynamics_impl.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define SWEEP_MAX_SPEEDS   10000
@@ -32,6 +33,8 @@
 struct pw_sweep {
     pw_context *ctx;
     pw_sweep_config cfg;
+    pw_sweep_point_fn on_point; /* pw_sweep_set_point_fn; NULL: none */
+    void *point_user;
     size_t n_speeds, n_polygons, n_sensors, n_wheels;
     double *speeds;
     pw_polygon *polys;
@@ -58,6 +61,27 @@ struct pw_sweep {
     double *n_max, *n_min;
 };
 
+/* The sweep's own settings (the simulation's are the tables of sim_settings.c). Settle 0.5 s:
+ * the 0.1 s start ramp plus > 5 decay times of the motor and bogie modes (damping ratios of a
+ * few per cent at 20-80 Hz: 1/(zeta omega) < 0.08 s). */
+static const pw_setting sweep_rows_[] = {
+    {"sweep.profile_points", offsetof(pw_sweep_config, profile_points), PW_SETTING_SIZE, "", NULL,
+     1.0, 8, 4194304, 0, 2048, NULL, 0, "wheel profile grid (more than twice the highest order)"},
+    {"sweep.settle_s", offsetof(pw_sweep_config, settle_s), PW_SETTING_DOUBLE, "s", NULL, 1.0, 0,
+     1e4, 0, 0.5, NULL, 0, "discarded start of every speed"},
+    {"sweep.measure_s", offsetof(pw_sweep_config, measure_s), PW_SETTING_DOUBLE, "s", NULL, 1.0, 0,
+     1e4, PW_SETTING_MIN_OPEN, 2.0, NULL, 0,
+     "measurement time per speed (the Sperling window; means over its whole revolutions)"},
+};
+
+const pw_setting *pw_sweep_settings(size_t *n)
+{
+    if (n) {
+        *n = sizeof sweep_rows_ / sizeof *sweep_rows_;
+    }
+    return sweep_rows_;
+}
+
 void pw_sweep_config_init(pw_sweep_config *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
@@ -66,11 +90,7 @@ void pw_sweep_config_init(pw_sweep_config *cfg)
     cfg->polygons = NULL;
     cfg->n_polygons = 0;
     cfg->polygon_wheel = NULL;
-    cfg->profile_points = 2048;
-    /* 0.5 s: the 0.1 s start ramp plus > 5 decay times of the motor and bogie modes
-     * (damping ratios of a few per cent at 20-80 Hz: 1/(zeta omega) < 0.08 s). */
-    cfg->settle_s = 0.5;
-    cfg->measure_s = 2.0;
+    pw_settings_defaults(sweep_rows_, sizeof sweep_rows_ / sizeof *sweep_rows_, cfg);
     pw_sperling_config_init(&cfg->sperling);
     cfg->directions = NULL;
     pw_sim_config_init(&cfg->sim);
@@ -147,29 +167,25 @@ static pw_status check_config(pw_context *ctx, const pw_sweep_config *c)
         return PW_FAIL(ctx, PW_EINVAL, "polygons: %zu terms, need 0..%d (and a term array)",
                        c->n_polygons, SWEEP_MAX_POLYGONS);
     }
-    if (c->profile_points < 8 || c->profile_points > ((size_t)1 << 22)) {
-        return PW_FAIL(ctx, PW_EINVAL, "profile_points = %zu: must be in [8, 2^22]",
-                       c->profile_points);
+    pw_status st = pw_settings_check(ctx, sweep_rows_, sizeof sweep_rows_ / sizeof *sweep_rows_, c);
+    if (st != PW_OK) {
+        return st;
     }
-    if (!(c->settle_s >= 0 && c->settle_s <= 1e4)) {
-        return PW_FAIL(ctx, PW_EINVAL, "settle_s = %g: must be in [0, 1e4] s", c->settle_s);
+    size_t n_out;
+    const pw_setting *out_rows = pw_sim_output_settings(&n_out);
+    st = pw_settings_check(ctx, out_rows, n_out, &c->sim.output);
+    if (st != PW_OK) {
+        return st;
     }
-    if (!(c->measure_s > 0 && c->measure_s <= 1e4)) {
-        return PW_FAIL(ctx, PW_EINVAL, "measure_s = %g: must be in (0, 1e4] s", c->measure_s);
-    }
-    if (!(c->sim.dt_out_s >= 1e-7 && c->sim.dt_out_s <= 1)) {
-        return PW_FAIL(ctx, PW_EINVAL, "sim.dt_out_s = %g: must be in [1e-7, 1] s",
-                       c->sim.dt_out_s);
-    }
-    if (c->measure_s / c->sim.dt_out_s < 8) {
+    if (c->measure_s / c->sim.output.dt_s < 8) {
         return PW_FAIL(ctx, PW_EINVAL,
-                       "measure_s = %g s holds fewer than 8 output samples of dt_out = %g s",
-                       c->measure_s, c->sim.dt_out_s);
+                       "measure_s = %g s holds fewer than 8 output samples of output.dt_s = %g s",
+                       c->measure_s, c->sim.output.dt_s);
     }
-    if (c->measure_s / c->sim.dt_out_s > 1e8) {
+    if (c->measure_s / c->sim.output.dt_s > 1e8) {
         return PW_FAIL(ctx, PW_EINVAL,
-                       "measure_s / dt_out = %g samples: at most 1e8 per sensor window",
-                       c->measure_s / c->sim.dt_out_s);
+                       "measure_s / output.dt_s = %g samples: at most 1e8 per sensor window",
+                       c->measure_s / c->sim.output.dt_s);
     }
     return PW_OK;
 }
@@ -218,7 +234,7 @@ pw_status pw_sweep_create(pw_context *ctx, pw_model *model, const pw_sweep_confi
     s->cfg = *cfg;
     s->n_speeds = cfg->n_speeds;
     s->n_polygons = cfg->n_polygons;
-    s->dt = cfg->sim.dt_out_s;
+    s->dt = cfg->sim.output.dt_s;
     s->speeds = pw_calloc(ctx, s->n_speeds, sizeof *s->speeds);
     s->polys = pw_calloc(ctx, s->n_polygons ? s->n_polygons : 1, sizeof *s->polys);
     s->poly_wheel = pw_calloc(ctx, s->n_polygons ? s->n_polygons : 1, sizeof *s->poly_wheel);
@@ -241,19 +257,18 @@ pw_status pw_sweep_create(pw_context *ctx, pw_model *model, const pw_sweep_confi
 
     /* The first simulation tells the wheel count; the others follow with the same config. */
     pw_sim_config sc = cfg->sim;
-    sc.max_profile_points = cfg->profile_points;
-    sc.on_sample = on_sample;
-    sc.user = s;
+    sc.profile.max_points = cfg->profile_points;
     for (size_t i = 0; i < s->n_speeds; i++) {
-        sc.speed_mps = s->speeds[i];
+        sc.speed.v_mps = s->speeds[i];
         /* A sweep point runs at one constant speed: any speed profile is ignored. */
-        sc.speed_profile_t = NULL;
-        sc.speed_profile_v = NULL;
-        sc.n_speed_profile = 0;
+        sc.speed.profile_t = NULL;
+        sc.speed.profile_v = NULL;
+        sc.speed.n_profile = 0;
         st = pw_sim_create(ctx, model, &sc, &s->sims[i]);
         if (st != PW_OK) {
             goto fail;
         }
+        pw_sim_set_sample_fn(s->sims[i], on_sample, s);
         if (i == 0) {
             s->n_wheels = pw_sim_wheel_count(s->sims[0]);
             s->n_sensors = pw_model_sensor_count(model);
@@ -472,7 +487,15 @@ pw_status pw_sweep_run_speed(pw_sweep *s, size_t i)
     return PW_OK;
 }
 
-pw_status pw_sweep_run(pw_sweep *s, pw_sweep_fn on_point, void *user)
+void pw_sweep_set_point_fn(pw_sweep *s, pw_sweep_point_fn fn, void *user)
+{
+    if (s) {
+        s->on_point = fn;
+        s->point_user = user;
+    }
+}
+
+pw_status pw_sweep_run(pw_sweep *s)
 {
     if (!s) {
         return PW_EINVAL;
@@ -485,10 +508,10 @@ pw_status pw_sweep_run(pw_sweep *s, pw_sweep_fn on_point, void *user)
         if (st != PW_OK) {
             return st;
         }
-        if (on_point) {
+        if (s->on_point) {
             pw_sweep_point pt;
             pw_sweep_result(s, i, &pt);
-            st = on_point(user, &pt);
+            st = s->on_point(s->point_user, &pt);
             if (st != PW_OK) {
                 return st;
             }

@@ -1,5 +1,6 @@
 /*
- * test_core.c — context, status texts and exit codes, error locations, allocator hooks.
+ * test_core.c — context, status texts and exit codes, error locations, allocator hooks; the
+ * settings tables in suite_settings.c.
  */
 #include "pw_check.h"
 #include "pw_test_common.h"
@@ -117,6 +118,8 @@ static void test_alloc_harness(void)
     pw_context_destroy(ctx);
 }
 
+int suite_settings(void);
+
 int main(void)
 {
     test_check_rule();
@@ -227,5 +230,9 @@ int main(void)
 
     pw_context_destroy(ctx);
     pw_context_destroy(NULL);
-    return pw_check_summary("test_core");
+    int settings_failed = suite_settings();
+    if (settings_failed) {
+        fprintf(stderr, "suite_settings: %d failed\n", settings_failed);
+    }
+    return pw_check_summary("test_core") || settings_failed ? 1 : 0;
 }

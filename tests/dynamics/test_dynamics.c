@@ -27,6 +27,7 @@ int main(int argc, char **argv)
     }
     int failed = 0;
     if (fast) {
+        failed += suite_sim_settings() != 0;
         failed += suite_sim(0) != 0;
         failed += suite_track() != 0;
         failed += suite_dense() != 0;
