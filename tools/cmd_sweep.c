@@ -20,7 +20,6 @@
 #define MAX_SPEEDS     10000
 #define PROFILE_POINTS 2048
 #define MAX_MARKS      16
-#define PI_            3.14159265358979323846
 
 enum {
     OPT_SPEEDS = CLI_OPT_FIRST_FREE,
