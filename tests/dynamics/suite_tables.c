@@ -10,6 +10,8 @@
  *    the simulation grid gives pw_polygon_profile's radius deviations to 1e-15 m; a
  *    measured-style non-uniform profile of an analytic function is resampled onto the grid
  *    within the linear interpolation's error bound; adding to an existing grid; errors;
+ *  - pw_sim_set_wheel_profile_from: polygon plus measured profile on every wheel, as the
+ *    simulation reports it at t = 0;
  *  - pw_sweep_resonances: V = pi D f / n of bounce and pitch modes inside the range.
  */
 #include "polywear/dynamics.h"
@@ -358,6 +360,71 @@ static void test_profile_nonuniform(pw_context *ctx)
     pw_wheel_profile_destroy(p);
 }
 
+typedef struct {
+    size_t n_wheels;
+    double theta[64], r[64];
+    int seen;
+} first_sample;
+
+static pw_status keep_first(void *user, const pw_sim_sample *s)
+{
+    first_sample *fs = user;
+    if (!fs->seen) {
+        fs->seen = 1;
+        fs->n_wheels = s->n_wheels < 64 ? s->n_wheels : 64;
+        for (size_t w = 0; w < fs->n_wheels; w++) {
+            fs->theta[w] = s->wheels[w].theta;
+            fs->r[w] = s->wheels[w].radius_dev;
+        }
+    }
+    return PW_OK;
+}
+
+/* pw_sim_set_wheel_profile_from: polygon terms plus a measured profile on every wheel; the
+ * radius deviation the simulation reports at t = 0 (no start ramp) is the periodic spline of
+ * the grid built by hand from pw_polygon_profile + pw_sim_profile_from_wheel. */
+static void test_sim_profile_from(pw_context *ctx, const pw_model *m)
+{
+    pw_sim_config cfg;
+    pw_sim_config_init(&cfg);
+    cfg.profile.ramp_s = 0;
+    pw_sim *sim = NULL;
+    PW_CHECK(pw_sim_create(ctx, m, &cfg, &sim) == PW_OK, "%s", pw_context_message(ctx));
+    pw_wheel_profile *p = NULL;
+    pw_status st =
+        pw_wheel_profile_load(ctx, PW_SOURCE_DIR "/data-samples/wheels/polygon_9th.csv", 0.73, &p);
+    PW_CHECK(st == PW_OK, "%s", pw_context_message(ctx));
+    double *grid = calloc(2 * NG + 2 * NG, sizeof *grid);
+    if (sim && p && grid) {
+        const pw_polygon terms[1] = {{4, 2.5e-5, 0.3}};
+        double D = 2 * pw_sim_wheel_radius(sim, 0), *mm = grid + NG, *work = grid + 2 * NG;
+        pw_roughness_summary sum;
+        PW_CHECK(pw_sim_set_wheel_profile_from(sim, PW_SIM_ALL_WHEELS, terms, 1, p, 30, NG, &sum) ==
+                     PW_OK,
+                 "%s", pw_context_message(ctx));
+        PW_CHECK(sum.n_orders == 30, "orders %zu", sum.n_orders);
+        pw_polygon_profile(ctx, terms, 1, NG, grid);
+        pw_sim_profile_from_wheel(ctx, p, D, 30, NG, grid, NULL);
+        pw_periodic_spline_fit(ctx, grid, NG, mm, work);
+        first_sample fs = {0};
+        pw_sim_set_sample_fn(sim, keep_first, &fs);
+        PW_CHECK(pw_sim_advance(sim, 1e-4) == PW_OK, "%s", pw_context_message(ctx));
+        PW_CHECK(fs.seen && fs.n_wheels == pw_sim_wheel_count(sim), "first sample");
+        for (size_t w = 0; w < fs.n_wheels; w++) {
+            PW_CHECK_TOL(fs.r[w], pw_periodic_spline_eval(grid, mm, NG, fs.theta[w]), 0, 1e-18,
+                         "wheel %zu: radius deviation at t = 0", w);
+        }
+        PW_CHECK(pw_sim_set_wheel_profile_from(sim, pw_sim_wheel_count(sim), NULL, 0, NULL, 1, NG,
+                                               NULL) == PW_EINVAL,
+                 "wheel out of range");
+        PW_CHECK(pw_sim_set_wheel_profile_from(sim, 1, NULL, 0, NULL, 1, NG, NULL) == PW_OK,
+                 "round wheel 1: %s", pw_context_message(ctx));
+    }
+    free(grid);
+    pw_wheel_profile_destroy(p);
+    pw_sim_destroy(sim);
+}
+
 static void test_resonances(pw_context *ctx, pw_model *m)
 {
     pw_sweep_resonance r[16];
@@ -385,6 +452,7 @@ int suite_tables(void)
         test_sim_table(ctx, m);
         test_sweep_table(ctx, m);
         test_resonances(ctx, m);
+        test_sim_profile_from(ctx, m);
     }
     test_profile_polygon(ctx);
     test_profile_nonuniform(ctx);
