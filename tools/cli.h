@@ -365,6 +365,9 @@ int cli_parse_sim_outputs(const char *cmd, const char *text, unsigned *groups);
 int cli_parse_wheel_list(const char *cmd, const char *text, size_t *wheels, size_t max, size_t *n);
 /* --polygon ORDER:DEPTH_MM[:PHASE_DEG][@WHEEL] of sweep: *wheel PW_SWEEP_ALL_WHEELS without
  * @WHEEL. 0 or a printed usage error. */
+/* After the model is known: "all" ((size_t)-1) becomes wheels 0..min(n_model, max)-1; every
+ * index must be < n_model. 0 or a printed usage error. */
+int cli_resolve_wheel_list(const char *cmd, size_t *wheels, size_t max, size_t *n, size_t n_model);
 int cli_parse_polygon_at(const char *cmd, const char *text, pw_polygon *p, size_t *wheel);
 /* --speeds LO:HI:STEP [km/h], 0 < LO <= HI <= 540, STEP > 0: *n <= max speeds [m/s]
  * LO + i STEP; lo, hi, step as given [km/h]. 0 or a printed usage error. */

@@ -381,3 +381,21 @@ int cli_parse_speed_grid(const char *cmd, const char *text, double *speeds, size
     }
     return 0;
 }
+
+int cli_resolve_wheel_list(const char *cmd, size_t *wheels, size_t max, size_t *n, size_t n_model)
+{
+    if (*n == (size_t)-1) {
+        *n = n_model < max ? n_model : max;
+        for (size_t i = 0; i < *n; i++) {
+            wheels[i] = i;
+        }
+    }
+    for (size_t i = 0; i < *n; i++) {
+        if (wheels[i] >= n_model) {
+            return cli_usage_error(cmd,
+                                   "option --wheels: wheel %zu out of range (the model has %zu)",
+                                   wheels[i], n_model);
+        }
+    }
+    return 0;
+}

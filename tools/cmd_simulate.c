@@ -386,18 +386,8 @@ int cmd_simulate(int argc, char **argv)
         goto done;
     }
     size_t nw = pw_sim_wheel_count(sim);
-    if (rs.n_wheels_out == (size_t)-1) {
-        rs.n_wheels_out = nw < MAX_WHEELS ? nw : MAX_WHEELS;
-        for (size_t i = 0; i < rs.n_wheels_out; i++) {
-            rs.wheels[i] = i;
-        }
-    }
-    for (size_t i = 0; i < rs.n_wheels_out; i++) {
-        if (rs.wheels[i] >= nw) {
-            rc = cli_usage_error(CMD, "option --wheels: wheel %zu out of range (the model has %zu)",
-                                 rs.wheels[i], nw);
-            goto done;
-        }
+    if ((rc = cli_resolve_wheel_list(CMD, rs.wheels, MAX_WHEELS, &rs.n_wheels_out, nw)) != 0) {
+        goto done;
     }
     /* Polygon terms and the measured profile's first orders on one grid, for every wheel. */
     pw_roughness_summary prof_sum = {0};
