@@ -77,6 +77,9 @@ static double get_value(const pw_setting *s, const void *obj)
     case PW_SETTING_DOUBLE:
         return *(const double *)p;
     case PW_SETTING_SIZE:
+        if ((s->flags & PW_SETTING_NAN_AUTO) && *(const size_t *)p == (size_t)-1) {
+            return NAN;
+        }
         return (double)*(const size_t *)p;
     case PW_SETTING_INT:
     case PW_SETTING_BOOL:
@@ -206,7 +209,11 @@ static void format_value(text_buf *t, const pw_setting *s, const void *obj)
         format_double(t, *(const double *)p, factor(s));
         break;
     case PW_SETTING_SIZE:
-        tb_printf(t, "%zu", *(const size_t *)p);
+        if ((s->flags & PW_SETTING_NAN_AUTO) && *(const size_t *)p == (size_t)-1) {
+            tb_printf(t, "auto");
+        } else {
+            tb_printf(t, "%zu", *(const size_t *)p);
+        }
         break;
     case PW_SETTING_INT:
     case PW_SETTING_BOOL:
@@ -294,7 +301,8 @@ static void store(const pw_setting *s, void *obj, double v)
         *(double *)p = v;
         break;
     case PW_SETTING_SIZE:
-        *(size_t *)p = (size_t)v;
+        /* NaN ("auto") of a size_t setting is stored as (size_t)-1. */
+        *(size_t *)p = isnan(v) ? (size_t)-1 : (size_t)v;
         break;
     case PW_SETTING_INT:
     case PW_SETTING_BOOL:
@@ -424,6 +432,11 @@ static pw_status parse_text(pw_context *ctx, const pw_setting *s, const char *te
     }
     case PW_SETTING_SIZE:
     case PW_SETTING_U64: {
+        if (s->type == PW_SETTING_SIZE && (s->flags & PW_SETTING_NAN_AUTO) &&
+            strcmp(text, "auto") == 0) {
+            *v = NAN;
+            return PW_OK;
+        }
         if (text[0] == '-' || text[0] == '+' || text[0] == ' ' || text[0] == '\0') {
             return PW_FAIL(ctx, PW_EINVAL, "%s: '%s' is not a non-negative integer", s->key, text);
         }

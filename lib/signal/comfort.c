@@ -345,7 +345,12 @@ pw_status pw_comfort_create(pw_context *ctx, const pw_comfort_config *cfg, doubl
         return PW_FAIL(ctx, PW_EINVAL, "comfort: sample rate fs = %g Hz, must be finite and > 0",
                        fs_hz);
     }
-    if (!(cfg->block_s > 0) || !isfinite(cfg->block_s) || cfg->block_s * fs_hz < 1.5) {
+    /* The ranges of the settings table (pw_comfort_settings), then what needs fs. */
+    pw_status cst = pw_comfort_config_check(ctx, cfg);
+    if (cst != PW_OK) {
+        return cst;
+    }
+    if (cfg->block_s * fs_hz < 1.5) {
         return PW_FAIL(ctx, PW_EINVAL, "comfort: block = %g s, must be > 0 and >= 2 samples",
                        cfg->block_s);
     }

@@ -172,32 +172,13 @@ pw_status pw_psd_create(pw_context *ctx, const pw_psd_config *cfg, double fs, pw
     if (!(fs > 0) || !isfinite(fs)) {
         return PW_FAIL(ctx, PW_EINVAL, "PSD: sample rate fs = %g Hz, must be finite and > 0", fs);
     }
-    if (cfg->nperseg == 0) {
-        return PW_FAIL(ctx, PW_EINVAL, "PSD: nperseg = 0, the segment length must be >= 1");
+    /* The ranges of the settings table (pw_welch_settings), as the command line checks them. */
+    pw_status cst = pw_psd_config_check(ctx, cfg);
+    if (cst != PW_OK) {
+        return cst;
     }
     size_t noverlap = cfg->noverlap == (size_t)-1 ? cfg->nperseg / 2 : cfg->noverlap;
-    if (noverlap >= cfg->nperseg) {
-        return PW_FAIL(ctx, PW_EINVAL, "PSD: noverlap = %zu must be less than nperseg = %zu",
-                       noverlap, cfg->nperseg);
-    }
     size_t nfft = cfg->nfft == 0 ? cfg->nperseg : cfg->nfft;
-    if (nfft < cfg->nperseg) {
-        return PW_FAIL(ctx, PW_EINVAL, "PSD: nfft = %zu must be >= nperseg = %zu", nfft,
-                       cfg->nperseg);
-    }
-    /* FFTW takes int lengths. */
-    if (nfft > (size_t)1 << 30) {
-        return PW_FAIL(ctx, PW_EINVAL, "PSD: nfft = %zu is too large (at most 2^30)", nfft);
-    }
-    if ((unsigned)cfg->window > PW_WINDOW_BOXCAR) {
-        return PW_FAIL(ctx, PW_EINVAL, "PSD: unknown window %d", (int)cfg->window);
-    }
-    if ((unsigned)cfg->detrend > PW_DETREND_NONE) {
-        return PW_FAIL(ctx, PW_EINVAL, "PSD: unknown detrend %d", (int)cfg->detrend);
-    }
-    if ((unsigned)cfg->average > PW_AVERAGE_MEDIAN) {
-        return PW_FAIL(ctx, PW_EINVAL, "PSD: unknown average %d", (int)cfg->average);
-    }
 
     pw_psd *psd = pw_calloc(ctx, 1, sizeof *psd);
     if (!psd) {

@@ -95,21 +95,10 @@ pw_status pw_ride_bins_create(pw_context *ctx, const pw_ride_bins_config *cfg, s
                        "speed bins: need >= 1 channel and >= 2 frequencies (got %zu, %zu)",
                        n_channels, n_freq);
     }
-    if (!(cfg->bin_width_mps > 0) || !isfinite(cfg->bin_width_mps)) {
-        return PW_FAIL(ctx, PW_EINVAL, "speed bins: bin width %g m/s, must be > 0",
-                       cfg->bin_width_mps);
-    }
-    if (!(cfg->max_speed_mps > cfg->bin_width_mps) || !isfinite(cfg->max_speed_mps) ||
-        cfg->max_speed_mps / cfg->bin_width_mps > 1e5) {
-        return PW_FAIL(ctx, PW_EINVAL,
-                       "speed bins: max speed %g m/s must exceed the bin width %g m/s (and "
-                       "give at most 1e5 bins)",
-                       cfg->max_speed_mps, cfg->bin_width_mps);
-    }
-    if (cfg->min_windows == 0 || !(cfg->min_prominence >= 0)) {
-        return PW_FAIL(ctx, PW_EINVAL,
-                       "speed bins: min_windows = %zu (>= 1) and min_prominence = %g (>= 0)",
-                       cfg->min_windows, cfg->min_prominence);
+    /* The ranges of the settings table (pw_ride_bins_settings). */
+    pw_status cst = pw_ride_bins_config_check(ctx, cfg);
+    if (cst != PW_OK) {
+        return cst;
     }
     size_t k0 = n_freq, k1 = 0;
     for (size_t k = 0; k < n_freq; k++) {

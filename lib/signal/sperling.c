@@ -171,9 +171,10 @@ static pw_status validate(pw_context *ctx, const pw_sperling_config *cfg, double
         return PW_FAIL(ctx, PW_EINVAL, "Sperling: sample rate fs = %g Hz, must be finite and > 0",
                        fs);
     }
-    if (!(cfg->window_s > 0) || !isfinite(cfg->window_s)) {
-        return PW_FAIL(ctx, PW_EINVAL, "Sperling: window = %g s, must be finite and > 0",
-                       cfg->window_s);
+    /* The ranges of the settings table (pw_sperling_settings), then what needs fs. */
+    pw_status cst = pw_sperling_config_check(ctx, cfg);
+    if (cst != PW_OK) {
+        return cst;
     }
     double nw = floor(cfg->window_s * fs + 0.5);
     if (nw < 8) {
@@ -186,25 +187,10 @@ static pw_status validate(pw_context *ctx, const pw_sperling_config *cfg, double
                        fs);
     }
     double step_s = cfg->step_s == 0.0 ? cfg->window_s : cfg->step_s;
-    if (!(step_s > 0) || !isfinite(step_s)) {
-        return PW_FAIL(ctx, PW_EINVAL, "Sperling: step = %g s, must be finite and > 0",
-                       cfg->step_s);
-    }
     double ns = floor(step_s * fs + 0.5);
     if (ns < 1 || ns > 1e15) {
         return PW_FAIL(ctx, PW_EINVAL, "Sperling: step %g s at %g Hz is %.0f samples, need >= 1",
                        step_s, fs, ns);
-    }
-    if ((unsigned)cfg->weighting > PW_SPERLING_TABLE) {
-        return PW_FAIL(ctx, PW_EINVAL, "Sperling: unknown weighting %d", (int)cfg->weighting);
-    }
-    if ((unsigned)cfg->method > PW_SPERLING_LINES) {
-        return PW_FAIL(ctx, PW_EINVAL, "Sperling: unknown method %d", (int)cfg->method);
-    }
-    if (!(cfg->band_lo_hz >= 0) || !(cfg->band_hi_hz > cfg->band_lo_hz) ||
-        !isfinite(cfg->band_hi_hz)) {
-        return PW_FAIL(ctx, PW_EINVAL, "Sperling: band %g..%g Hz, need 0 <= low < high (finite)",
-                       cfg->band_lo_hz, cfg->band_hi_hz);
     }
     if (cfg->band_lo_hz >= 0.5 * fs) {
         return PW_FAIL(ctx, PW_EINVAL,

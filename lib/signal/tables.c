@@ -52,8 +52,10 @@ pw_status pw_peak_search(pw_context *ctx, const pw_peak_search_config *cfg,
                          pw_peak_search_info *info)
 {
     *n_peaks = 0;
-    if (cfg->max_peaks < 1) {
-        return PW_FAIL(ctx, PW_EINVAL, "max_peaks = 0, must be >= 1");
+    /* The ranges of the settings table (pw_peak_search_settings). */
+    pw_status cst = pw_peak_search_config_check(ctx, cfg);
+    if (cst != PW_OK) {
+        return cst;
     }
     pw_peak_search_info in = {NAN, NAN, cfg->peaks.min_prominence_db, 0};
     for (size_t k = 0; k < n; k++) {

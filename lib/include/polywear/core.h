@@ -146,7 +146,9 @@ typedef enum {
 /* Range flags of a row: the bounds are inclusive unless marked open. */
 #define PW_SETTING_MIN_OPEN 1u /* value > min */
 #define PW_SETTING_MAX_OPEN 2u /* value < max (an open +inf bound means "finite") */
-#define PW_SETTING_NAN_AUTO 4u /* NaN is allowed and means "automatic" (text "auto") */
+#define PW_SETTING_NAN_AUTO                                                                        \
+    4u /* NaN is allowed and means "automatic" (text "auto"); a size_t                             \
+          setting stores it as (size_t)-1 */
 
 /* A named value of an enum or flags setting. */
 typedef struct {

@@ -64,6 +64,14 @@ typedef struct {
 /* Fill the scipy defaults listed above. */
 void pw_psd_config_init(pw_psd_config *cfg);
 
+/* Settings table of pw_psd_config (docs/settings.md): keys nperseg, noverlap (auto =
+ * (size_t)-1), nfft, window, detrend, average; *n gets the number of rows. Its defaults are
+ * those of pw_psd_config_init. */
+const pw_setting *pw_welch_settings(size_t *n);
+/* The checks of pw_psd_create: every row's range (pw_settings_check, PW_EINVAL "KEY = VALUE:
+ * must be ..."), then noverlap < nperseg and nfft = 0 or nfft >= nperseg. */
+pw_status pw_psd_config_check(pw_context *ctx, const pw_psd_config *cfg);
+
 /* Lower-case names as scipy spells them ("hann", "linear", "median"); "unknown" otherwise. */
 const char *pw_window_name(pw_window window);
 const char *pw_detrend_name(pw_detrend detrend);
@@ -148,6 +156,11 @@ typedef struct {
 } pw_sperling_config;
 
 void pw_sperling_config_init(pw_sperling_config *cfg);
+/* Settings table (keys window_s, step_s, weighting, method, band_lo_hz, band_hi_hz) with the
+ * defaults of pw_sperling_config_init, and the checks of pw_sperling_create that do not need
+ * the sample rate (the rows, then band_hi_hz > band_lo_hz); PW_EINVAL. */
+const pw_setting *pw_sperling_settings(size_t *n);
+pw_status pw_sperling_config_check(pw_context *ctx, const pw_sperling_config *cfg);
 
 /* One finished window, handed to the callback. Pointers are valid during the call only. */
 typedef struct {
@@ -244,6 +257,11 @@ typedef struct {
 } pw_comfort_config;
 
 void pw_comfort_config_init(pw_comfort_config *cfg);
+/* Settings table (keys block_s, zone_s, percentile) with the defaults of
+ * pw_comfort_config_init, and the checks of pw_comfort_create that do not need the sample rate
+ * (the rows, then zone_s >= block_s); PW_EINVAL. */
+const pw_setting *pw_comfort_settings(size_t *n);
+pw_status pw_comfort_config_check(pw_context *ctx, const pw_comfort_config *cfg);
 
 /* One 5 s block: weighted rms and continuous comfort per axis (NaN for an absent axis). */
 typedef struct {
@@ -312,6 +330,11 @@ typedef struct {
 } pw_ride_bins_config;
 
 void pw_ride_bins_config_init(pw_ride_bins_config *cfg);
+/* Settings table (keys bin_width_kmh and max_speed_kmh, typed in km/h, min_windows,
+ * min_prominence) with the defaults of pw_ride_bins_config_init, and the checks of
+ * pw_ride_bins_create (the rows, then max > width with at most 1e5 bins); PW_EINVAL. */
+const pw_setting *pw_ride_bins_settings(size_t *n);
+pw_status pw_ride_bins_config_check(pw_context *ctx, const pw_ride_bins_config *cfg);
 
 typedef struct pw_ride_bins pw_ride_bins;
 
@@ -577,6 +600,12 @@ typedef struct {
 } pw_peak_search_config;
 
 void pw_peak_search_config_init(pw_peak_search_config *cfg);
+/* Settings table (keys fmin_hz, fmax_hz, min_prominence_db, prominence_auto,
+ * max_peaks_per_spectrum, match_tolerance_hz (auto = NaN), match_tolerance_rel) with the
+ * defaults of pw_peak_search_config_init, and the checks of pw_peak_search (the rows, then
+ * fmax_hz > fmin_hz); PW_EINVAL. */
+const pw_setting *pw_peak_search_settings(size_t *n);
+pw_status pw_peak_search_config_check(pw_context *ctx, const pw_peak_search_config *cfg);
 
 /* What the search used for one spectrum. */
 typedef struct {
