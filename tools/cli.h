@@ -71,19 +71,22 @@ enum {
     CLI_OPT_VERBOSE,
     CLI_OPT_HELP,
     CLI_OPT_VERSION,
-    /* Welch options (CLI_WELCH_LONG_OPTIONS, cli_welch_option) */
+    /* Welch options (CLI_WELCH_LONG_OPTIONS, CLI_WELCH_ALIASES) */
     CLI_OPT_NPERSEG,
     CLI_OPT_NOVERLAP,
     CLI_OPT_NFFT,
     CLI_OPT_WINDOW,
     CLI_OPT_DETREND,
     CLI_OPT_AVERAGE,
-    /* Sperling options (CLI_SPERLING_LONG_OPTIONS, cli_sperling_option) */
+    /* Sperling options (CLI_SPERLING_LONG_OPTIONS, CLI_SPERLING_ALIASES) */
     CLI_OPT_WINDOW_S,
     CLI_OPT_STEP_S,
     CLI_OPT_WEIGHTING,
     CLI_OPT_METHOD,
     CLI_OPT_BAND,
+    /* Settings tables (cli_settings_option) */
+    CLI_OPT_SET,
+    CLI_OPT_LIST_SETTINGS,
     CLI_OPT_FIRST_FREE /* first id free for command-specific options */
 };
 #define CLI_INPUT_LONG_OPTIONS                                                                     \
@@ -228,15 +231,73 @@ int cli_channel_option(cli_channel_args *ca, cli_input *in, const char *cmd, con
 void cli_num(FILE *f, double v);
 void cli_csv_num(FILE *f, double v);
 
+/* ---- Settings tables of the measuring commands (cli_settings.c) -------------------------
+ * Every setting of a library configuration is a row of its table in lib/signal; an option such
+ * as --nperseg is an alias of its key, --set KEY=VALUE reaches any key of the command's
+ * tables, --list-settings lists them, and the --help lines and sidecar lines are made from the
+ * rows (docs/settings.md). */
+#define CLI_SETTINGS_MAX_GROUPS 6
+#define CLI_SETTINGS_MAX_GIVEN  128
+
+/* An option that sets one key (or, with key2, two keys from LO:HI), then also_key =
+ * also_value when not NULL; default_text, when not NULL, is the command's default in the help
+ * in place of the table's. */
+typedef struct {
+    int id; /* getopt_long value */
+    const char *option, *arg, *key, *key2, *also_key, *also_value, *default_text;
+} cli_alias;
+
+typedef struct {
+    const char *title;
+    const pw_setting *rows;
+    size_t n;
+    void *obj; /* the configuration the rows describe (NULL for help only) */
+} cli_settings_group;
+
+typedef struct {
+    const char *cmd;
+    cli_settings_group groups[CLI_SETTINGS_MAX_GROUPS];
+    size_t n_groups;
+    const cli_alias *aliases;
+    size_t n_aliases;
+    const char *given[CLI_SETTINGS_MAX_GIVEN]; /* keys set so far */
+    size_t n_given;
+} cli_settings;
+
+#define CLI_SETTINGS_LONG_OPTIONS                                                                  \
+    {"set", required_argument, NULL, CLI_OPT_SET},                                                 \
+    {                                                                                              \
+        "list-settings", no_argument, NULL, CLI_OPT_LIST_SETTINGS                                  \
+    }
+
+void cli_settings_init(cli_settings *cs, const char *cmd, const cli_alias *aliases,
+                       size_t n_aliases);
+void cli_settings_add(cli_settings *cs, const char *title, const pw_setting *rows, size_t n,
+                      void *obj);
+/* Set key from text for option opt; 0 or a printed usage error (the row's message). */
+int cli_settings_set(cli_settings *cs, const char *opt, const char *key, const char *text);
+/* An alias, --set or --list-settings: 1 consumed, 0 not one of them, -1 when the command must
+ * return *exit_code now (a usage error printed, or the list written). */
+int cli_settings_option(cli_settings *cs, int c, const char *arg, int *exit_code);
+int cli_settings_given(const cli_settings *cs, const char *key);
+int cli_settings_group_given(const cli_settings *cs, const pw_setting *rows, size_t n);
+/* --help lines of the aliases (help, range and default from the rows), --set, --list-settings. */
+void cli_settings_help(FILE *f, const cli_settings *cs);
+/* Every row of every group (--list-settings). */
+void cli_settings_list(FILE *f, const cli_settings *cs);
+/* The sidecar lines KEY: VALUE of rows over obj; -1 when they do not fit the line buffer. */
+int cli_settings_yaml(FILE *f, const pw_setting *rows, size_t n, const void *obj);
+
 /* ---- Welch options (psd, peaks, analyze) --------------------------------------------- */
 
 /* Default resolution target [Hz] of the automatic nperseg (pw_psd_auto_nperseg). */
 #define CLI_DEFAULT_RESOLUTION_HZ PW_PSD_AUTO_RESOLUTION_HZ
 
 typedef struct {
-    pw_psd_config cfg; /* nfft 0 and noverlap (size_t)-1 until settled */
-    int nperseg_auto;  /* 1 until --nperseg is given */
-    int given;         /* 1 when any Welch option was given */
+    pw_psd_config cfg; /* the table's values (pw_welch_settings); nfft 0 and noverlap auto
+                          until settled */
+    int nperseg_auto;  /* 1 unless nperseg was given: the command's default (see below) */
+    int given;         /* 1 when any Welch setting was given */
 } cli_welch;
 
 #define CLI_WELCH_LONG_OPTIONS                                                                     \
@@ -249,13 +310,29 @@ typedef struct {
         "average", required_argument, NULL, CLI_OPT_AVERAGE                                        \
     }
 
-void cli_welch_init(cli_welch *w);
-/* 1 consumed, 0 not a Welch option, -1 usage error printed. */
-int cli_welch_option(cli_welch *w, const char *cmd, int c, const char *arg);
-/* Cross-checks after the loop (noverlap < nperseg <= nfft): 0 or CLI_EX_USAGE (printed). */
-int cli_welch_check(const cli_welch *w, const char *cmd);
+/* The options of the Welch table (cli_alias rows). The one default of the command line that
+ * differs from the library's (pw_psd_config_init: nperseg 256) is nperseg: automatic, from
+ * the first run's sample rate (pw_psd_auto_nperseg, resolution CLI_DEFAULT_RESOLUTION_HZ). */
+#define CLI_WELCH_DEFAULT_NPERSEG "automatic, the smallest power of two with fs/N <= 0.5 Hz"
+#define CLI_WELCH_ALIASES                                                                          \
+    {CLI_OPT_NPERSEG, "--nperseg", "N", "nperseg", NULL, NULL, NULL, CLI_WELCH_DEFAULT_NPERSEG},   \
+        {CLI_OPT_NOVERLAP, "--noverlap", "N", "noverlap", NULL, NULL, NULL, NULL},                 \
+        {CLI_OPT_NFFT, "--nfft", "N", "nfft", NULL, NULL, NULL, NULL},                             \
+        {CLI_OPT_WINDOW, "--window", "NAME", "window", NULL, NULL, NULL, NULL},                    \
+        {CLI_OPT_DETREND, "--detrend", "NAME", "detrend", NULL, NULL, NULL, NULL},                 \
+    {                                                                                              \
+        CLI_OPT_AVERAGE, "--average", "NAME", "average", NULL, NULL, NULL, NULL                    \
+    }
+
+/* pw_psd_config_init, nperseg automatic; the table added to cs as group "Welch". */
+void cli_welch_init(cli_welch *w, cli_settings *cs);
+/* After the option loop: nperseg_auto and given from what cs was given, and the library's
+ * check (pw_psd_config_check, with nperseg as given): 0 or CLI_EX_USAGE (printed). */
+int cli_welch_finish(cli_welch *w, const cli_settings *cs);
 /* The library's PSD consumer settings for these options. */
 void cli_welch_consumer_config(const cli_welch *w, pw_psd_consumer_config *cfg);
+/* The settings lines of a settled configuration (pw_settings_format_yaml). */
+void cli_welch_yaml(FILE *f, const pw_psd_config *cfg);
 
 /* ---- Sperling options (ride, resonance, analyze) -------------------------------------- */
 
@@ -267,8 +344,21 @@ void cli_welch_consumer_config(const cli_welch *w, pw_psd_consumer_config *cfg);
     {                                                                                              \
         "band", required_argument, NULL, CLI_OPT_BAND                                              \
     }
+#define CLI_SPERLING_ALIASES                                                                       \
+    {CLI_OPT_WINDOW_S, "--window-s", "S", "window_s", NULL, NULL, NULL, NULL},                     \
+        {CLI_OPT_STEP_S, "--step-s", "S", "step_s", NULL, NULL, NULL, NULL},                       \
+        {CLI_OPT_WEIGHTING, "--weighting", "NAME", "weighting", NULL, NULL, NULL, NULL},           \
+        {CLI_OPT_METHOD, "--method", "NAME", "method", NULL, NULL, NULL, NULL},                    \
+    {                                                                                              \
+        CLI_OPT_BAND, "--band", "LO:HI", "band_lo_hz", "band_hi_hz", NULL, NULL, NULL              \
+    }
 
-/* 1 consumed, 0 not a Sperling option, -1 usage error printed. */
+/* pw_sperling_config_init and the table added to cs as group "Sperling ride index". */
+void cli_sperling_init(pw_sperling_config *cfg, cli_settings *cs);
+/* The library's check after the option loop: 0 or CLI_EX_USAGE (printed). */
+int cli_sperling_finish(const pw_sperling_config *cfg, const char *cmd);
+/* One Sperling alias on its own (for a command without a cli_settings): 1 consumed, 0 not a
+ * Sperling option, -1 usage error printed. */
 int cli_sperling_option(pw_sperling_config *cfg, const char *cmd, int c, const char *arg);
 
 /* -c NAME[:vertical|:lateral] for the ride-like commands. */

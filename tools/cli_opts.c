@@ -278,82 +278,32 @@ void cli_csv_num(FILE *f, double v)
 
 /* ---- Welch options -------------------------------------------------------------------- */
 
-void cli_welch_init(cli_welch *w)
+void cli_welch_init(cli_welch *w, cli_settings *cs)
 {
     pw_psd_config_init(&w->cfg);
-    w->cfg.nfft = 0;
-    w->cfg.noverlap = (size_t)-1;
     w->nperseg_auto = 1;
     w->given = 0;
+    size_t n;
+    const pw_setting *rows = pw_welch_settings(&n);
+    cli_settings_add(cs, "Welch PSD", rows, n, &w->cfg);
 }
 
-int cli_welch_option(cli_welch *w, const char *cmd, int c, const char *arg)
+int cli_welch_finish(cli_welch *w, const cli_settings *cs)
 {
-    static const char *const windows[] = {"hann", "hamming", "boxcar"};
-    static const char *const detrends[] = {"constant", "linear", "none"};
-    static const char *const averages[] = {"mean", "median"};
-    int v = 0;
-    switch (c) {
-    case CLI_OPT_NPERSEG:
-        if (cli_parse_size(cmd, "--nperseg", arg, &w->cfg.nperseg) != 0) {
-            return -1;
-        }
-        if (w->cfg.nperseg == 0 || w->cfg.nperseg > ((size_t)1 << 26)) {
-            cli_usage_error(cmd, "option --nperseg: must be in 1..%zu", (size_t)1 << 26);
-            return -1;
-        }
-        w->nperseg_auto = 0;
-        break;
-    case CLI_OPT_NOVERLAP:
-        if (cli_parse_size(cmd, "--noverlap", arg, &w->cfg.noverlap) != 0) {
-            return -1;
-        }
-        break;
-    case CLI_OPT_NFFT:
-        if (cli_parse_size(cmd, "--nfft", arg, &w->cfg.nfft) != 0) {
-            return -1;
-        }
-        if (w->cfg.nfft == 0) {
-            cli_usage_error(cmd, "option --nfft: must be >= nperseg");
-            return -1;
-        }
-        break;
-    case CLI_OPT_WINDOW:
-        if (cli_parse_choice(cmd, "--window", arg, windows, 3, &v) != 0) {
-            return -1;
-        }
-        w->cfg.window = (pw_window)v;
-        break;
-    case CLI_OPT_DETREND:
-        if (cli_parse_choice(cmd, "--detrend", arg, detrends, 3, &v) != 0) {
-            return -1;
-        }
-        w->cfg.detrend = (pw_detrend)v;
-        break;
-    case CLI_OPT_AVERAGE:
-        if (cli_parse_choice(cmd, "--average", arg, averages, 2, &v) != 0) {
-            return -1;
-        }
-        w->cfg.average = (pw_average)v;
-        break;
-    default:
-        return 0;
+    size_t n;
+    const pw_setting *rows = pw_welch_settings(&n);
+    w->nperseg_auto = !cli_settings_given(cs, "nperseg");
+    w->given = cli_settings_group_given(cs, rows, n);
+    if (w->nperseg_auto) {
+        return 0; /* noverlap and nfft are checked against nperseg once it is known */
     }
-    w->given = 1;
-    return 1;
-}
-
-int cli_welch_check(const cli_welch *w, const char *cmd)
-{
-    const pw_psd_config *cfg = &w->cfg;
-    if (cfg->noverlap != (size_t)-1 && !w->nperseg_auto && cfg->noverlap >= cfg->nperseg) {
-        return cli_usage_error(cmd, "--noverlap %zu must be less than --nperseg %zu", cfg->noverlap,
-                               cfg->nperseg);
+    pw_context *ctx = pw_context_create();
+    int rc = ctx ? 0 : CLI_EX_SOFTWARE;
+    if (ctx && pw_psd_config_check(ctx, &w->cfg) != PW_OK) {
+        rc = cli_usage_error(cs->cmd, "%s", pw_context_message(ctx));
     }
-    if (cfg->nfft != 0 && !w->nperseg_auto && cfg->nfft < cfg->nperseg) {
-        return cli_usage_error(cmd, "--nfft %zu must be >= --nperseg %zu", cfg->nfft, cfg->nperseg);
-    }
-    return 0;
+    pw_context_destroy(ctx);
+    return rc;
 }
 
 void cli_welch_consumer_config(const cli_welch *w, pw_psd_consumer_config *cfg)
@@ -364,51 +314,47 @@ void cli_welch_consumer_config(const cli_welch *w, pw_psd_consumer_config *cfg)
     cfg->resolution_hz = CLI_DEFAULT_RESOLUTION_HZ;
 }
 
+void cli_welch_yaml(FILE *f, const pw_psd_config *cfg)
+{
+    size_t n;
+    const pw_setting *rows = pw_welch_settings(&n);
+    cli_settings_yaml(f, rows, n, cfg);
+}
+
 /* ---- Sperling options ------------------------------------------------------------------ */
+
+void cli_sperling_init(pw_sperling_config *cfg, cli_settings *cs)
+{
+    pw_sperling_config_init(cfg);
+    size_t n;
+    const pw_setting *rows = pw_sperling_settings(&n);
+    cli_settings_add(cs, "Sperling ride index", rows, n, cfg);
+}
+
+int cli_sperling_finish(const pw_sperling_config *cfg, const char *cmd)
+{
+    pw_context *ctx = pw_context_create();
+    int rc = ctx ? 0 : CLI_EX_SOFTWARE;
+    if (ctx && pw_sperling_config_check(ctx, cfg) != PW_OK) {
+        rc = cli_usage_error(cmd, "%s", pw_context_message(ctx));
+    }
+    pw_context_destroy(ctx);
+    return rc;
+}
 
 int cli_sperling_option(pw_sperling_config *cfg, const char *cmd, int c, const char *arg)
 {
-    static const char *const weightings[] = {"rational", "table"};
-    static const char *const methods[] = {"rms", "lines"};
-    int v = 0;
-    switch (c) {
-    case CLI_OPT_WINDOW_S:
-        if (cli_parse_double(cmd, "--window-s", arg, &cfg->window_s) != 0) {
-            return -1;
-        }
-        if (!(cfg->window_s > 0)) {
-            cli_usage_error(cmd, "option --window-s: must be > 0 s");
-            return -1;
-        }
-        return 1;
-    case CLI_OPT_STEP_S:
-        if (cli_parse_double(cmd, "--step-s", arg, &cfg->step_s) != 0) {
-            return -1;
-        }
-        if (!(cfg->step_s > 0)) {
-            cli_usage_error(cmd, "option --step-s: must be > 0 s");
-            return -1;
-        }
-        return 1;
-    case CLI_OPT_WEIGHTING:
-        if (cli_parse_choice(cmd, "--weighting", arg, weightings, 2, &v) != 0) {
-            return -1;
-        }
-        cfg->weighting = (pw_sperling_weighting)v;
-        return 1;
-    case CLI_OPT_METHOD:
-        if (cli_parse_choice(cmd, "--method", arg, methods, 2, &v) != 0) {
-            return -1;
-        }
-        cfg->method = (pw_sperling_method)v;
-        return 1;
-    case CLI_OPT_BAND:
-        return cli_parse_range(cmd, "--band", arg, "Hz", &cfg->band_lo_hz, &cfg->band_hi_hz) == 0
-                   ? 1
-                   : -1;
-    default:
+    static const cli_alias aliases[] = {CLI_SPERLING_ALIASES};
+    cli_settings cs;
+    cli_settings_init(&cs, cmd, aliases, sizeof aliases / sizeof *aliases);
+    size_t n;
+    const pw_setting *rows = pw_sperling_settings(&n);
+    cli_settings_add(&cs, "Sperling ride index", rows, n, cfg);
+    if (c == CLI_OPT_SET || c == CLI_OPT_LIST_SETTINGS) {
         return 0;
     }
+    int code = 0;
+    return cli_settings_option(&cs, c, arg, &code);
 }
 
 int cli_ride_channels(const char *cmd, const cli_input *in, const cli_channel_args *ca,

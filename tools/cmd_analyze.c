@@ -31,6 +31,19 @@ enum {
     OPT_TOP_PEAKS,
 };
 
+static const cli_alias aliases[] = {CLI_WELCH_ALIASES, CLI_SPERLING_ALIASES, CLI_PEAKS_ALIASES};
+#define N_ALIASES (sizeof aliases / sizeof *aliases)
+
+/* The settings of the command: Welch, Sperling, peak search. */
+static void settings_init(cli_settings *cs, cli_welch *welch, pw_sperling_config *scfg,
+                          cli_peaks_opts *po)
+{
+    cli_settings_init(cs, CMD, aliases, N_ALIASES);
+    cli_welch_init(welch, cs);
+    cli_sperling_init(scfg, cs);
+    cli_peaks_opts_init(po, cs);
+}
+
 static void usage(FILE *f)
 {
     fprintf(f,
@@ -51,19 +64,21 @@ static void usage(FILE *f)
             "  --no-plots             no PNG figures\n"
             "  -c, --channel NAME[:vertical|:lateral]  channel (repeatable; default all); the\n"
             "                         ride index uses the vertical/lateral ones\n"
-            "Spectrum (as psd): --nperseg N (default: smallest power of two with\n"
-            "  fs/N <= %.2g Hz), --noverlap N, --nfft N, --window hann|hamming|boxcar,\n"
-            "  --detrend constant|linear|none, --average mean|median\n"
-            "Ride index (as ride): --window-s S (5), --step-s S (= window),\n"
-            "  --weighting rational|table, --method rms|lines, --band LO:HI (0.5:30 Hz)\n"
-            "Peaks (as peaks): --fmin HZ (0.5), --fmax HZ (Nyquist), --prominence-db DB (6),\n"
-            "  --max-peaks N (40), --match-tolerance-hz HZ (2 bins), --match-tolerance-rel R\n"
-            "  (0.03), --top-peaks N  peaks per run and channel in analysis.yaml (default %d)\n"
+            "  --top-peaks N          peaks per run and channel in analysis.yaml (default %d)\n"
+            "Spectrum (as psd), ride index (as ride), peaks (as peaks):\n",
+            DEFAULT_TOP);
+    cli_settings cs;
+    cli_welch welch;
+    pw_sperling_config scfg;
+    cli_peaks_opts po;
+    settings_init(&cs, &welch, &scfg, &po);
+    cli_settings_help(f, &cs);
+    fprintf(f,
             "%s"
             "\n"
             "Example: polywear analyze campaign.yaml -o out\n"
             "Details: docs/analyze.md\n",
-            CLI_DEFAULT_RESOLUTION_HZ, DEFAULT_TOP, CLI_INPUT_HELP);
+            CLI_INPUT_HELP);
 }
 
 /* Output names carry the run name: keep it portable (letters, digits, . _ -). */
@@ -159,6 +174,7 @@ int cmd_analyze(int argc, char **argv)
         CLI_WELCH_LONG_OPTIONS,
         CLI_SPERLING_LONG_OPTIONS,
         CLI_PEAKS_LONG_OPTIONS,
+        CLI_SETTINGS_LONG_OPTIONS,
         {"output-dir", required_argument, NULL, 'o'},
         {"no-plots", no_argument, NULL, OPT_NO_PLOTS},
         {"top-peaks", required_argument, NULL, OPT_TOP_PEAKS},
@@ -168,12 +184,11 @@ int cmd_analyze(int argc, char **argv)
     memset(&in, 0, sizeof in);
     cli_channel_args ca;
     memset(&ca, 0, sizeof ca);
+    cli_settings cs;
     cli_welch welch;
-    cli_welch_init(&welch);
     pw_sperling_config scfg;
-    pw_sperling_config_init(&scfg);
     cli_peaks_opts po;
-    cli_peaks_opts_init(&po);
+    settings_init(&cs, &welch, &scfg, &po);
     const char *outdir = DEFAULT_OUTDIR;
     int plots = 1;
     size_t top = DEFAULT_TOP;
@@ -186,13 +201,7 @@ int cmd_analyze(int argc, char **argv)
         int used = c == 'c' ? cli_ride_channel_option(&ca, &in, CMD, optarg)
                             : cli_common_option(&in, CMD, c, optarg, argv, usage, &rc);
         if (used == 0) {
-            used = cli_welch_option(&welch, CMD, c, optarg);
-        }
-        if (used == 0) {
-            used = cli_sperling_option(&scfg, CMD, c, optarg);
-        }
-        if (used == 0) {
-            used = cli_peaks_option(&po, CMD, c, optarg);
+            used = cli_settings_option(&cs, c, optarg, &rc);
         }
         if (used < 0) {
             return rc;
@@ -211,7 +220,8 @@ int cmd_analyze(int argc, char **argv)
         }
     }
     if ((rc = cli_one_operand(CMD, argc, argv, &in.path)) != 0 ||
-        (rc = cli_welch_check(&welch, CMD)) != 0 || (rc = cli_peaks_check(&po, CMD)) != 0) {
+        (rc = cli_welch_finish(&welch, &cs)) != 0 || (rc = cli_sperling_finish(&scfg, CMD)) != 0 ||
+        (rc = cli_peaks_finish(&po, CMD)) != 0) {
         return rc;
     }
     if (plots && !pw_plot_available()) {

@@ -23,6 +23,17 @@ enum {
     OPT_GROWTH = CLI_OPT_STAGES_FREE,
 };
 
+static const cli_alias aliases[] = {CLI_PEAKS_ALIASES, CLI_WELCH_ALIASES};
+#define N_ALIASES (sizeof aliases / sizeof *aliases)
+
+/* The settings of the command: peak search, then Welch (for measured INPUT). */
+static void settings_init(cli_settings *cs, cli_peaks_opts *po, cli_welch *welch)
+{
+    cli_settings_init(cs, CMD, aliases, N_ALIASES);
+    cli_peaks_opts_init(po, cs);
+    cli_welch_init(welch, cs);
+}
+
 static void usage(FILE *f)
 {
     fprintf(f,
@@ -35,26 +46,23 @@ static void usage(FILE *f)
             "<run>:<channel> columns), or measurements (campaign YAML / plain CSV) whose PSD is\n"
             "computed here with the defaults of `polywear psd`. A table's sidecar PSD.csv.yaml,\n"
             "when present, gives the run name and the Welch segment count.\n\n"
-            "  --fmin HZ, --fmax HZ    frequency band of the peaks (default 0.5 .. Nyquist)\n"
-            "  --prominence-db DB      fixed minimum prominence [dB]; default: max(6 dB, the\n"
-            "                          prominence Welch noise reaches, 2 sqrt(2 ln M) sigma_dB\n"
-            "                          over the M bins searched, sigma_dB from the segment\n"
-            "                          count); recorded per spectrum in FILE.yaml\n"
-            "  --max-peaks N           keep the N most prominent per run and channel (default 40)\n"
-            "  -o, --output FILE       peak table (default stdout '-'): run,channel,\n"
-            "                          frequency_hz,psd,prominence_db,damping_ratio,level_db,\n"
-            "                          bandwidth_hz,f_low_hz,f_high_hz,half_power_sides\n"
-            "  --growth FILE           cross-run growth table (several runs; runs ordered by\n"
-            "                          months since re-profiling): channel,track,frequency_hz,\n"
-            "                          run,months_since_reprofiling,peak_frequency_hz,psd,\n"
-            "                          level_db,prominence_db,damping_ratio,growth_db\n"
-            "  --match-tolerance-hz HZ  peaks of two runs match within max(HZ, REL*f)\n"
-            "                          (default 2 frequency bins)\n"
-            "  --match-tolerance-rel REL  (default 0.03)\n"
-            "Welch options (measured INPUT): --nperseg N (default: smallest power of two with\n"
-            "  fs/N <= %.2g Hz), --noverlap N, --nfft N, --window hann|hamming|boxcar,\n"
-            "  --detrend constant|linear|none, --average mean|median\n\n%s",
-            CLI_DEFAULT_RESOLUTION_HZ, CLI_INPUT_HELP);
+            "Peak search (the automatic threshold is max(min_prominence_db, 2 sqrt(2 ln M)\n"
+            "sigma_dB over the M bins searched, sigma_dB from the segment count); recorded per\n"
+            "spectrum in FILE.yaml), Welch options for measured INPUT:\n");
+    cli_settings cs;
+    cli_peaks_opts po;
+    cli_welch welch;
+    settings_init(&cs, &po, &welch);
+    cli_settings_help(f, &cs);
+    fprintf(f, "Output:\n"
+               "  -o, --output FILE       peak table (default stdout '-'): run,channel,\n"
+               "                          frequency_hz,psd,prominence_db,damping_ratio,level_db,\n"
+               "                          bandwidth_hz,f_low_hz,f_high_hz,half_power_sides\n"
+               "  --growth FILE           cross-run growth table (several runs; runs ordered by\n"
+               "                          months since re-profiling): channel,track,frequency_hz,\n"
+               "                          run,months_since_reprofiling,peak_frequency_hz,psd,\n"
+               "                          level_db,prominence_db,damping_ratio,growth_db\n");
+    fprintf(f, "\n%s", CLI_INPUT_HELP);
 }
 
 /* Welch PSD of every selected channel of every selected run, runs ordered by months. */
@@ -111,14 +119,15 @@ int cmd_peaks(int argc, char **argv)
                                              CLI_WELCH_LONG_OPTIONS,
                                              {"output", required_argument, NULL, 'o'},
                                              CLI_PEAKS_LONG_OPTIONS,
+                                             CLI_SETTINGS_LONG_OPTIONS,
                                              {"growth", required_argument, NULL, OPT_GROWTH},
                                              {NULL, 0, NULL, 0}};
     cli_input in;
     memset(&in, 0, sizeof in);
+    cli_settings cs;
     cli_peaks_opts po;
-    cli_peaks_opts_init(&po);
     cli_welch welch;
-    cli_welch_init(&welch);
+    settings_init(&cs, &po, &welch);
     const char *out_path = "-", *growth_path = NULL;
     int c, rc = 0;
     optind = 1;
@@ -127,10 +136,7 @@ int cmd_peaks(int argc, char **argv)
         rc = CLI_EX_USAGE; /* cli_common_option sets its own code */
         int used = cli_common_option(&in, CMD, c, optarg, argv, usage, &rc);
         if (used == 0) {
-            used = cli_welch_option(&welch, CMD, c, optarg);
-        }
-        if (used == 0) {
-            used = cli_peaks_option(&po, CMD, c, optarg);
+            used = cli_settings_option(&cs, c, optarg, &rc);
         }
         if (used < 0) {
             return rc;
@@ -145,7 +151,7 @@ int cmd_peaks(int argc, char **argv)
         }
     }
     if ((rc = cli_one_operand(CMD, argc, argv, &in.path)) != 0 ||
-        (rc = cli_peaks_check(&po, CMD)) != 0 || (rc = cli_welch_check(&welch, CMD)) != 0) {
+        (rc = cli_peaks_finish(&po, CMD)) != 0 || (rc = cli_welch_finish(&welch, &cs)) != 0) {
         return rc;
     }
     {

@@ -22,25 +22,25 @@ enum {
     OPT_PLOT = CLI_OPT_FIRST_FREE,
 };
 
+static const cli_alias aliases[] = {CLI_WELCH_ALIASES};
+#define N_ALIASES (sizeof aliases / sizeof *aliases)
+
 static void usage(FILE *f)
 {
+    fprintf(f, "Usage: polywear psd INPUT [OPTIONS]\n"
+               "\n"
+               "Welch power spectral density of acceleration channels, identical to\n"
+               "scipy.signal.welch (density scaling, one-sided). Output: CSV\n"
+               "frequency_hz,<channel>... in (m/s^2)^2/Hz; with several runs the columns are\n"
+               "<run>:<channel> (the runs must share the sample rate).\n"
+               "\n"
+               "Spectrum:\n");
+    cli_settings cs;
+    cli_welch welch;
+    cli_settings_init(&cs, CMD, aliases, N_ALIASES);
+    cli_welch_init(&welch, &cs);
+    cli_settings_help(f, &cs);
     fprintf(f,
-            "Usage: polywear psd INPUT [OPTIONS]\n"
-            "\n"
-            "Welch power spectral density of acceleration channels, identical to\n"
-            "scipy.signal.welch (density scaling, one-sided). Output: CSV\n"
-            "frequency_hz,<channel>... in (m/s^2)^2/Hz; with several runs the columns are\n"
-            "<run>:<channel> (the runs must share the sample rate).\n"
-            "\n"
-            "Spectrum:\n"
-            "  --nperseg N          segment length [samples]; default: the smallest power of\n"
-            "                       two giving a resolution fs/N <= %.2g Hz\n"
-            "  --noverlap N         overlap [samples], < nperseg; default nperseg/2\n"
-            "  --nfft N             FFT length [samples], >= nperseg (zero padding); default\n"
-            "                       nperseg\n"
-            "  --window NAME        hann (default) | hamming | boxcar\n"
-            "  --detrend NAME       constant (default) | linear | none, per segment\n"
-            "  --average NAME       mean (default) | median (bias-corrected, robust)\n"
             "Output:\n"
             "  -o, --output FILE    CSV file ('-' = stdout, the default); FILE.yaml records\n"
             "                       the settings\n"
@@ -50,7 +50,7 @@ static void usage(FILE *f)
             "Example: polywear psd campaign.yaml --run m06 -c bogie_z -o psd.csv "
             "--plot psd.png\n"
             "Definition and agreement with scipy: docs/psd.md\n",
-            CLI_DEFAULT_RESOLUTION_HZ, CLI_INPUT_HELP);
+            CLI_INPUT_HELP);
 }
 
 int cmd_psd(int argc, char **argv)
@@ -58,14 +58,17 @@ int cmd_psd(int argc, char **argv)
     static const struct option longopts[] = {
         CLI_INPUT_LONG_OPTIONS,
         CLI_WELCH_LONG_OPTIONS,
+        CLI_SETTINGS_LONG_OPTIONS,
         {"output", required_argument, NULL, 'o'},
         {"plot", required_argument, NULL, OPT_PLOT},
         {NULL, 0, NULL, 0},
     };
     cli_input in;
     memset(&in, 0, sizeof in);
+    cli_settings cs;
+    cli_settings_init(&cs, CMD, aliases, N_ALIASES);
     cli_welch welch;
-    cli_welch_init(&welch);
+    cli_welch_init(&welch, &cs);
     const char *output = "-";
     const char *plot_path = NULL;
 
@@ -76,7 +79,7 @@ int cmd_psd(int argc, char **argv)
         rc = CLI_EX_USAGE; /* cli_common_option sets its own code */
         int used = cli_common_option(&in, CMD, c, optarg, argv, usage, &rc);
         if (used == 0) {
-            used = cli_welch_option(&welch, CMD, c, optarg);
+            used = cli_settings_option(&cs, c, optarg, &rc);
         }
         if (used < 0) {
             return rc;
@@ -91,7 +94,7 @@ int cmd_psd(int argc, char **argv)
         }
     }
     if ((rc = cli_one_operand(CMD, argc, argv, &in.path)) != 0 ||
-        (rc = cli_welch_check(&welch, CMD)) != 0 ||
+        (rc = cli_welch_finish(&welch, &cs)) != 0 ||
         (rc = cli_check_plot_path(CMD, "--plot", plot_path)) != 0) {
         return rc;
     }

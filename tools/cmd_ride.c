@@ -20,26 +20,27 @@ enum {
     OPT_PLOT = CLI_OPT_FIRST_FREE,
 };
 
+static const cli_alias aliases[] = {CLI_SPERLING_ALIASES};
+#define N_ALIASES (sizeof aliases / sizeof *aliases)
+
 static void usage(FILE *f)
 {
+    fprintf(f, "Usage: polywear ride INPUT [OPTIONS]\n"
+               "\n"
+               "Sperling ride index Wz per window for each channel (vertical or lateral\n"
+               "weighting from the campaign channel's direction, or NAME:vertical|lateral).\n"
+               "Output: CSV [run,]t_start_s,t_end_s,speed_kmh,<channel>_wz... (run column when\n"
+               "several runs are processed).\n"
+               "\n"
+               "Ride index:\n"
+               "  -c, --channel NAME[:vertical|:lateral]  channel and weighting direction;\n"
+               "                       repeatable; default every vertical/lateral channel\n");
+    cli_settings cs;
+    pw_sperling_config cfg;
+    cli_settings_init(&cs, CMD, aliases, N_ALIASES);
+    cli_sperling_init(&cfg, &cs);
+    cli_settings_help(f, &cs);
     fprintf(f,
-            "Usage: polywear ride INPUT [OPTIONS]\n"
-            "\n"
-            "Sperling ride index Wz per window for each channel (vertical or lateral\n"
-            "weighting from the campaign channel's direction, or NAME:vertical|lateral).\n"
-            "Output: CSV [run,]t_start_s,t_end_s,speed_kmh,<channel>_wz... (run column when\n"
-            "several runs are processed).\n"
-            "\n"
-            "Ride index:\n"
-            "  -c, --channel NAME[:vertical|:lateral]  channel and weighting direction;\n"
-            "                       repeatable; default every vertical/lateral channel\n"
-            "  --window-s S         window length [s], default 5\n"
-            "  --step-s S           hop between window starts [s], default = window\n"
-            "  --weighting NAME     rational (default, closed-form B(f)) | table (Sperling's\n"
-            "                       piecewise F(f))\n"
-            "  --method NAME        rms (default, integral of B^2 G, resolution independent)\n"
-            "                       | lines (sum over spectral lines of (a B)^3)\n"
-            "  --band LO:HI         frequency band [Hz], default 0.5:30\n"
             "Output:\n"
             "  -o, --output FILE    CSV file ('-' = stdout, the default); FILE.yaml records\n"
             "                       the settings\n"
@@ -58,6 +59,7 @@ int cmd_ride(int argc, char **argv)
     static const struct option longopts[] = {
         CLI_INPUT_LONG_OPTIONS,
         CLI_SPERLING_LONG_OPTIONS,
+        CLI_SETTINGS_LONG_OPTIONS,
         {"output", required_argument, NULL, 'o'},
         {"plot", required_argument, NULL, OPT_PLOT},
         {NULL, 0, NULL, 0},
@@ -66,8 +68,10 @@ int cmd_ride(int argc, char **argv)
     memset(&in, 0, sizeof in);
     cli_channel_args ca;
     memset(&ca, 0, sizeof ca);
+    cli_settings cs;
     pw_sperling_config cfg;
-    pw_sperling_config_init(&cfg);
+    cli_settings_init(&cs, CMD, aliases, N_ALIASES);
+    cli_sperling_init(&cfg, &cs);
     const char *output = "-", *plot_path = NULL;
 
     optind = 1;
@@ -78,7 +82,7 @@ int cmd_ride(int argc, char **argv)
         int used = c == 'c' ? cli_ride_channel_option(&ca, &in, CMD, optarg)
                             : cli_common_option(&in, CMD, c, optarg, argv, usage, &rc);
         if (used == 0) {
-            used = cli_sperling_option(&cfg, CMD, c, optarg);
+            used = cli_settings_option(&cs, c, optarg, &rc);
         }
         if (used < 0) {
             return rc;
@@ -93,6 +97,7 @@ int cmd_ride(int argc, char **argv)
         }
     }
     if ((rc = cli_one_operand(CMD, argc, argv, &in.path)) != 0 ||
+        (rc = cli_sperling_finish(&cfg, CMD)) != 0 ||
         (rc = cli_check_plot_path(CMD, "--plot", plot_path)) != 0) {
         return rc;
     }

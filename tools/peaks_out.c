@@ -154,94 +154,53 @@ int cli_peaks_growth(pw_context *ctx, const char *path, const cli_spectra *s, do
     return rc;
 }
 
-void cli_peaks_opts_init(cli_peaks_opts *o)
+void cli_peaks_opts_init(cli_peaks_opts *o, cli_settings *cs)
 {
     pw_peak_search_config_init(o);
+    size_t n;
+    const pw_setting *rows = pw_peak_search_settings(&n);
+    cli_settings_add(cs, "Peak search", rows, n, o);
 }
 
-int cli_peaks_option(cli_peaks_opts *o, const char *cmd, int c, const char *arg)
+int cli_peaks_finish(const cli_peaks_opts *o, const char *cmd)
 {
-    switch (c) {
-    case CLI_OPT_FMIN:
-        return cli_parse_double(cmd, "--fmin", arg, &o->peaks.fmin_hz) == 0 ? 1 : -1;
-    case CLI_OPT_FMAX:
-        return cli_parse_double(cmd, "--fmax", arg, &o->peaks.fmax_hz) == 0 ? 1 : -1;
-    case CLI_OPT_PROMINENCE:
-        if (cli_parse_double(cmd, "--prominence-db", arg, &o->peaks.min_prominence_db) != 0) {
-            return -1;
-        }
-        if (o->peaks.min_prominence_db < 0) {
-            cli_usage_error(cmd, "--prominence-db must be >= 0");
-            return -1;
-        }
-        o->prominence_auto = 0;
-        return 1;
-    case CLI_OPT_MAX_PEAKS:
-        if (cli_parse_size(cmd, "--max-peaks", arg, &o->max_peaks) != 0) {
-            return -1;
-        }
-        if (o->max_peaks == 0) {
-            cli_usage_error(cmd, "--max-peaks must be >= 1");
-            return -1;
-        }
-        return 1;
-    case CLI_OPT_TOL_HZ:
-        if (cli_parse_double(cmd, "--match-tolerance-hz", arg, &o->match_tolerance_hz) != 0) {
-            return -1;
-        }
-        if (o->match_tolerance_hz < 0) {
-            cli_usage_error(cmd, "--match-tolerance-hz must be >= 0");
-            return -1;
-        }
-        return 1;
-    case CLI_OPT_TOL_REL:
-        if (cli_parse_double(cmd, "--match-tolerance-rel", arg, &o->match_tolerance_rel) != 0) {
-            return -1;
-        }
-        if (o->match_tolerance_rel < 0) {
-            cli_usage_error(cmd, "--match-tolerance-rel must be >= 0");
-            return -1;
-        }
-        return 1;
-    default:
-        return 0;
+    pw_context *ctx = pw_context_create();
+    int rc = ctx ? 0 : CLI_EX_SOFTWARE;
+    if (ctx && pw_peak_search_config_check(ctx, o) != PW_OK) {
+        rc = cli_usage_error(cmd, "%s", pw_context_message(ctx));
     }
-}
-
-int cli_peaks_check(const cli_peaks_opts *o, const char *cmd)
-{
-    if (!(o->peaks.fmax_hz > o->peaks.fmin_hz) || o->peaks.fmin_hz < 0) {
-        return cli_usage_error(cmd, "empty band --fmin %g .. --fmax %g Hz", o->peaks.fmin_hz,
-                               o->peaks.fmax_hz);
-    }
-    return 0;
+    pw_context_destroy(ctx);
+    return rc;
 }
 
 void cli_peaks_settings(FILE *f, const cli_peaks_opts *o, double df, double nyquist_hz,
                         double tol_hz)
 {
-    const pw_peaks_config *cfg = &o->peaks;
     fprintf(f, "frequency_resolution_hz: %.10g\n", df);
-    /* An open band ends at Nyquist; "inf" is not a YAML float. */
-    double fmax = isinf(cfg->fmax_hz) && nyquist_hz > 0 ? nyquist_hz : cfg->fmax_hz;
-    fprintf(f, "fmin_hz: %.10g\nfmax_hz: %.10g\n", cfg->fmin_hz, fmax);
+    /* The settings as used, one line per row of the table (pw_peak_search_settings): an open
+     * band ends at Nyquist ("inf" is not a YAML float), the automatic matching tolerance is
+     * the one in use. */
+    cli_peaks_opts used = *o;
+    if (isinf(used.peaks.fmax_hz) && nyquist_hz > 0) {
+        used.peaks.fmax_hz = nyquist_hz;
+    }
+    used.match_tolerance_hz = tol_hz;
+    size_t n;
+    const pw_setting *rows = pw_peak_search_settings(&n);
+    cli_settings_yaml(f, rows, n, &used);
     if (o->prominence_auto) {
         fprintf(f, "prominence_threshold: \"max(floor, 2 sqrt(2 ln M) sigma_dB(K_eff)), M bins "
                    "searched, K_eff equivalent segments (docs/peaks.md); per spectrum in "
                    "thresholds\"\n");
-        fprintf(f, "prominence_floor_db: %.10g\n", cfg->min_prominence_db);
+        fprintf(f, "prominence_floor_db: %.10g\n", o->peaks.min_prominence_db);
     } else {
         fprintf(f, "prominence_threshold: \"fixed by --prominence-db\"\n");
     }
-    fprintf(f, "min_prominence_db: %.10g\nmax_peaks_per_spectrum: %zu\n", cfg->min_prominence_db,
-            o->max_peaks);
     fprintf(f, "prominence: \"scipy.signal.peak_prominences on 10 log10 PSD, whole "
                "spectrum\"\n");
     fprintf(f, "refinement: \"parabola through the dB values of the 3 bins at the maximum\"\n");
     fprintf(f, "damping_ratio: \"half-power (-3.0103 dB) bandwidth / (2 f), linear "
                "interpolation in dB; doubled one side when only one is reached\"\n");
-    fprintf(f, "match_tolerance_hz: %.10g\nmatch_tolerance_rel: %.10g\n", tol_hz,
-            o->match_tolerance_rel);
 }
 
 void cli_peaks_thresholds(FILE *f, const cli_spectra *s)

@@ -167,6 +167,18 @@ void cli_ride_windows(const pw_ride_row *rows, size_t n_rows, size_t n_runs, siz
     }
 }
 
+void cli_sperling_yaml(FILE *f, const pw_sperling_config *cfg)
+{
+    /* One line per row of the table (pw_sperling_settings), the step as used. */
+    pw_sperling_config used = *cfg;
+    if (used.step_s == 0) {
+        used.step_s = used.window_s;
+    }
+    size_t n;
+    const pw_setting *rows = pw_sperling_settings(&n);
+    cli_settings_yaml(f, rows, n, &used);
+}
+
 void cli_ride_settings(FILE *f, const cli_input *in, const pw_campaign *campaign,
                        const size_t *runs, size_t n_runs, const size_t *channels,
                        const pw_ride_direction *dirs, size_t n_ch, const pw_sperling_config *cfg,
@@ -174,12 +186,8 @@ void cli_ride_settings(FILE *f, const cli_input *in, const pw_campaign *campaign
 {
     fprintf(f, "input: \"%s\"\n", in->path);
     fprintf(f, "definition: \"Sperling Wz per window, docs/ride.md\"\n");
-    fprintf(f, "weighting: %s\n", cfg->weighting == PW_SPERLING_TABLE ? "table" : "rational");
-    fprintf(f, "method: %s\n", cfg->method == PW_SPERLING_LINES ? "lines" : "rms");
+    cli_sperling_yaml(f, cfg);
     fprintf(f, "spectrum: \"periodic Hann, window mean removed, one-sided density\"\n");
-    fprintf(f, "band_hz: [%.10g, %.10g]\n", cfg->band_lo_hz, cfg->band_hi_hz);
-    fprintf(f, "window_s: %.10g\n", cfg->window_s);
-    fprintf(f, "step_s: %.10g\n", cfg->step_s == 0 ? cfg->window_s : cfg->step_s);
     fprintf(f, "speed_kmh: \"mean of the window's finite speed samples, nan without speed\"\n");
     fprintf(f, "run_column: %s\n", n_runs > 1 ? "true" : "false");
     if (plot_path) {

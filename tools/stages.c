@@ -177,16 +177,12 @@ void cli_psd_settings(FILE *f, const cli_input *in, const pw_campaign *campaign,
     fprintf(f, "definition: \"scipy.signal.welch, scaling=density, one-sided\"\n");
     fprintf(f, "psd_unit: \"(m/s^2)^2/Hz\"\n");
     fprintf(f, "fs_hz: %.17g\n", fs);
-    fprintf(f, "nperseg: %zu\n", cfg->nperseg);
+    /* The settled Welch settings, one line per row of the table (pw_welch_settings). */
+    cli_welch_yaml(f, cfg);
     fprintf(f, "nperseg_source: %s\n",
             nperseg_auto ? "\"automatic: smallest power of two with fs/nperseg <= 0.5 Hz\""
                          : "option");
-    fprintf(f, "noverlap: %zu\n", cfg->noverlap);
-    fprintf(f, "nfft: %zu\n", cfg->nfft);
     fprintf(f, "frequency_resolution_hz: %.17g\n", fs / (double)cfg->nfft);
-    fprintf(f, "window: %s\n", pw_window_name(cfg->window));
-    fprintf(f, "detrend: %s\n", pw_detrend_name(cfg->detrend));
-    fprintf(f, "average: %s\n", pw_average_name(cfg->average));
     fprintf(f, "column_naming: %s\n", n_runs > 1 ? "\"<run>:<channel>\"" : "\"<channel>\"");
     if (plot_path) {
         fprintf(f, "plot: \"%s\"\n", plot_path);

@@ -73,6 +73,8 @@ int cli_ride_plot(pw_context *ctx, const char *path, const pw_campaign *campaign
                   const pw_ride_row *rows, size_t n_rows, const pw_sperling_config *cfg);
 /* Windows per run slot (n_runs values) counted from the rows. */
 void cli_ride_windows(const pw_ride_row *rows, size_t n_rows, size_t n_runs, size_t *windows);
+/* The settings lines of a Sperling configuration (step_s as used: window_s for 0). */
+void cli_sperling_yaml(FILE *f, const pw_sperling_config *cfg);
 /* Settings block of a ride output; windows[] per run slot. */
 void cli_ride_settings(FILE *f, const cli_input *in, const pw_campaign *campaign,
                        const size_t *runs, size_t n_runs, const size_t *channels,
@@ -128,16 +130,36 @@ enum {
         "match-tolerance-rel", required_argument, NULL, CLI_OPT_TOL_REL                            \
     }
 
-/* Defaults of `polywear peaks`: the library's (pw_peak_search_config_init): fmin 0.5 Hz,
- * prominence max(6 dB, Welch noise prominence) when the segment count is known, else 6 dB
- * (docs/peaks.md), 40 peaks, tolerance 2 bins and 3 %. --prominence-db sets a fixed
- * threshold (prominence_auto 0). */
+/* The options of the peak-search table (pw_peak_search_settings); --prominence-db sets a
+ * fixed threshold (prominence_auto 0). The defaults are the library's
+ * (pw_peak_search_config_init): fmin 0.5 Hz, prominence max(6 dB, Welch noise prominence)
+ * when the segment count is known, else 6 dB (docs/peaks.md), 40 peaks, tolerance 2 bins and
+ * 3 %. */
+#define CLI_PEAKS_ALIASES                                                                          \
+    {CLI_OPT_FMIN, "--fmin", "HZ", "fmin_hz", NULL, NULL, NULL, NULL},                             \
+        {CLI_OPT_FMAX, "--fmax", "HZ", "fmax_hz", NULL, NULL, NULL, NULL},                         \
+        {CLI_OPT_PROMINENCE,                                                                       \
+         "--prominence-db",                                                                        \
+         "DB",                                                                                     \
+         "min_prominence_db",                                                                      \
+         NULL,                                                                                     \
+         "prominence_auto",                                                                        \
+         "0",                                                                                      \
+         NULL},                                                                                    \
+        {CLI_OPT_MAX_PEAKS, "--max-peaks", "N", "max_peaks_per_spectrum", NULL, NULL, NULL, NULL}, \
+        {CLI_OPT_TOL_HZ, "--match-tolerance-hz",                                                   \
+         "HZ",           "match_tolerance_hz",                                                     \
+         NULL,           NULL,                                                                     \
+         NULL,           NULL},                                                                    \
+    {                                                                                              \
+        CLI_OPT_TOL_REL, "--match-tolerance-rel", "REL", "match_tolerance_rel", NULL, NULL, NULL,  \
+            NULL                                                                                   \
+    }
 typedef pw_peak_search_config cli_peaks_opts;
-void cli_peaks_opts_init(cli_peaks_opts *o);
-/* 1 consumed, 0 not a peaks option, -1 usage error printed. */
-int cli_peaks_option(cli_peaks_opts *o, const char *cmd, int c, const char *arg);
-/* The band check after the loop: 0 or CLI_EX_USAGE (printed). */
-int cli_peaks_check(const cli_peaks_opts *o, const char *cmd);
+/* pw_peak_search_config_init and the table added to cs as group "Peak search". */
+void cli_peaks_opts_init(cli_peaks_opts *o, cli_settings *cs);
+/* The library's check after the option loop (fmax > fmin): 0 or CLI_EX_USAGE (printed). */
+int cli_peaks_finish(const cli_peaks_opts *o, const char *cmd);
 
 /* Append a spectrum (pxx is borrowed; the caller keeps it alive). 0 or CLI_EX_SOFTWARE. */
 int cli_spectra_add(cli_spectra *s, const char *run, const char *channel, double months,
