@@ -28,24 +28,39 @@ enum {
     OPT_ZONES,
 };
 
+static const cli_alias aliases[] = {
+    {OPT_BLOCK_S, "--block-s", "S", "block_s", NULL, NULL, NULL, NULL},
+    {OPT_ZONE_S, "--zone-s", "S", "zone_s", NULL, NULL, NULL, NULL},
+    {OPT_PERCENTILE, "--percentile", "P", "percentile", NULL, NULL, NULL, NULL}};
+
+static void settings_init(cli_settings *cs, pw_comfort_config *cfg)
+{
+    cli_settings_init(cs, CMD, aliases, sizeof aliases / sizeof *aliases);
+    pw_comfort_config_init(cfg);
+    size_t n;
+    const pw_setting *rows = pw_comfort_settings(&n);
+    cli_settings_add(cs, "EN 12299 comfort (a final shorter zone is reported with complete=0)",
+                     rows, n, cfg);
+}
+
 static void usage(FILE *f)
 {
+    fprintf(f, "Usage: polywear comfort INPUT [OPTIONS]\n"
+               "\n"
+               "EN 12299 ride comfort: Wd (horizontal) / Wb (vertical) weighted accelerations,\n"
+               "continuous comfort C_Cx = 4 a_XP, C_Cy = 4 a_YP, C_Cz = 2 a_ZP per 5 s block and\n"
+               "mean comfort N_MV = 6 sqrt(a_XP95^2 + a_YP95^2 + a_ZP95^2) per 5 min zone, for\n"
+               "each carbody position (channels grouped by their campaign position text).\n"
+               "\n"
+               "Comfort:\n"
+               "  -c, --channel NAME[:x|:y|:z]  channel and axis (default axis from the\n"
+               "                       direction: longitudinal x, lateral y, vertical z);\n"
+               "                       repeatable; default every carbody channel\n");
+    cli_settings cs;
+    pw_comfort_config cfg;
+    settings_init(&cs, &cfg);
+    cli_settings_help(f, &cs);
     fprintf(f,
-            "Usage: polywear comfort INPUT [OPTIONS]\n"
-            "\n"
-            "EN 12299 ride comfort: Wd (horizontal) / Wb (vertical) weighted accelerations,\n"
-            "continuous comfort C_Cx = 4 a_XP, C_Cy = 4 a_YP, C_Cz = 2 a_ZP per 5 s block and\n"
-            "mean comfort N_MV = 6 sqrt(a_XP95^2 + a_YP95^2 + a_ZP95^2) per 5 min zone, for\n"
-            "each carbody position (channels grouped by their campaign position text).\n"
-            "\n"
-            "Comfort:\n"
-            "  -c, --channel NAME[:x|:y|:z]  channel and axis (default axis from the\n"
-            "                       direction: longitudinal x, lateral y, vertical z);\n"
-            "                       repeatable; default every carbody channel\n"
-            "  --block-s S          rms block [s], default 5\n"
-            "  --zone-s S           N_MV zone [s], default 300; a final shorter zone is\n"
-            "                       reported with complete=0\n"
-            "  --percentile P       percentile of the block values per zone, default 95\n"
             "Output:\n"
             "  -o, --output FILE    per-block CSV ('-' = stdout, the default); FILE.yaml\n"
             "                       records the settings\n"
@@ -59,145 +74,6 @@ static void usage(FILE *f)
             CLI_INPUT_HELP);
 }
 
-typedef struct {
-    const char *position;
-    size_t n;      /* channels in the group */
-    size_t sel[3]; /* indices into the selected channel list */
-    pw_comfort_axis axis[3];
-    pw_comfort *cm;
-    double *buf; /* PW_STREAM_DEFAULT_FRAMES x n */
-} group;
-
-typedef struct {
-    size_t run, group;
-    pw_comfort_block b;
-} block_row;
-
-typedef struct {
-    size_t run, group;
-    pw_comfort_zone z;
-} zone_row;
-
-typedef struct {
-    block_row *blocks;
-    size_t nb, capb;
-    zone_row *zones;
-    size_t nz, capz;
-    size_t run, group;
-} sink;
-
-typedef struct {
-    sink *s;
-    size_t group;
-} group_user;
-
-static pw_status on_block(void *user, const pw_comfort_block *b)
-{
-    group_user *gu = user;
-    sink *s = gu->s;
-    if (s->nb == s->capb) {
-        size_t cap = s->capb ? 2 * s->capb : 256;
-        block_row *p = realloc(s->blocks, cap * sizeof *p);
-        if (!p) {
-            return PW_ENOMEM;
-        }
-        s->blocks = p;
-        s->capb = cap;
-    }
-    s->blocks[s->nb++] = (block_row){s->run, gu->group, *b};
-    return PW_OK;
-}
-
-static pw_status on_zone(void *user, const pw_comfort_zone *z)
-{
-    group_user *gu = user;
-    sink *s = gu->s;
-    if (s->nz == s->capz) {
-        size_t cap = s->capz ? 2 * s->capz : 16;
-        zone_row *p = realloc(s->zones, cap * sizeof *p);
-        if (!p) {
-            return PW_ENOMEM;
-        }
-        s->zones = p;
-        s->capz = cap;
-    }
-    s->zones[s->nz++] = (zone_row){s->run, gu->group, *z};
-    return PW_OK;
-}
-
-/* All position groups of a run as one stream consumer: each group gathers its axes. */
-typedef struct {
-    const pw_comfort_config *cfg;
-    group *groups;
-    group_user *gusers;
-    size_t n_groups;
-    sink *s;
-} comfort_stage;
-
-static pw_status comfort_begin(void *user, pw_context *ctx, const pw_stream_run *run)
-{
-    comfort_stage *st = user;
-    st->s->run = run->slot;
-    for (size_t g = 0; g < st->n_groups; g++) {
-        group *gr = &st->groups[g];
-        st->gusers[g] = (group_user){st->s, g};
-        pw_status rc = pw_comfort_create(ctx, st->cfg, run->fs_hz, gr->n, gr->axis, on_block,
-                                         on_zone, &st->gusers[g], &gr->cm);
-        if (rc != PW_OK) {
-            return rc;
-        }
-    }
-    return PW_OK;
-}
-
-static pw_status comfort_push(void *user, pw_context *ctx, const pw_stream_chunk *ch)
-{
-    (void)ctx;
-    comfort_stage *st = user;
-    for (size_t g = 0; g < st->n_groups; g++) {
-        group *gr = &st->groups[g];
-        for (size_t i = 0; i < ch->n_frames; i++) {
-            for (size_t j = 0; j < gr->n; j++) {
-                gr->buf[i * gr->n + j] = ch->acc[i * ch->n_channels + gr->sel[j]];
-            }
-        }
-        pw_status rc = pw_comfort_push(gr->cm, gr->buf, ch->speed_mps, ch->time_s, ch->n_frames);
-        if (rc != PW_OK) {
-            return rc;
-        }
-    }
-    return PW_OK;
-}
-
-static pw_status comfort_end(void *user, pw_context *ctx, const pw_stream_run *run)
-{
-    (void)run;
-    (void)ctx;
-    comfort_stage *st = user;
-    pw_status rc = PW_OK;
-    for (size_t g = 0; g < st->n_groups; g++) {
-        if (rc == PW_OK) {
-            rc = pw_comfort_finish(st->groups[g].cm);
-        }
-        pw_comfort_destroy(st->groups[g].cm);
-        st->groups[g].cm = NULL;
-    }
-    return rc;
-}
-
-/* Positions are free text: quote them for CSV. */
-static void quoted(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"') {
-            fputc('"', f);
-        }
-        fputc(*s, f);
-    }
-    fputc('"', f);
-}
-
 int cmd_comfort(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -206,13 +82,15 @@ int cmd_comfort(int argc, char **argv)
         {"zone-s", required_argument, NULL, OPT_ZONE_S},
         {"percentile", required_argument, NULL, OPT_PERCENTILE},
         {"zones", required_argument, NULL, OPT_ZONES},
+        CLI_SETTINGS_LONG_OPTIONS,
         {"output", required_argument, NULL, 'o'},
         {NULL, 0, NULL, 0},
     };
     cli_input in;
     memset(&in, 0, sizeof in);
+    cli_settings opts;
     pw_comfort_config cfg;
-    pw_comfort_config_init(&cfg);
+    settings_init(&opts, &cfg);
     const char *output = "-", *zones_path = NULL;
     cli_channel_args ca;
     memset(&ca, 0, sizeof ca);
@@ -227,6 +105,9 @@ int cmd_comfort(int argc, char **argv)
         int used = c == 'c' ? cli_channel_option(&ca, &in, CMD, optarg, axis_names, axis_values, 3,
                                                  "axis must be x, y or z")
                             : cli_common_option(&in, CMD, c, optarg, argv, usage, &rc);
+        if (used == 0) {
+            used = cli_settings_option(&opts, c, optarg, &rc);
+        }
         if (used < 0) {
             return rc;
         }
@@ -234,27 +115,6 @@ int cmd_comfort(int argc, char **argv)
             continue;
         }
         switch (c) {
-        case OPT_BLOCK_S:
-            if (cli_parse_double(CMD, "--block-s", optarg, &cfg.block_s) != 0) {
-                return CLI_EX_USAGE;
-            }
-            if (!(cfg.block_s > 0)) {
-                return cli_usage_error(CMD, "option --block-s: must be > 0 s");
-            }
-            break;
-        case OPT_ZONE_S:
-            if (cli_parse_double(CMD, "--zone-s", optarg, &cfg.zone_s) != 0) {
-                return CLI_EX_USAGE;
-            }
-            break;
-        case OPT_PERCENTILE:
-            if (cli_parse_double(CMD, "--percentile", optarg, &cfg.percentile) != 0) {
-                return CLI_EX_USAGE;
-            }
-            if (!(cfg.percentile >= 0 && cfg.percentile <= 100)) {
-                return cli_usage_error(CMD, "option --percentile: must be in 0..100");
-            }
-            break;
         case OPT_ZONES:
             zones_path = optarg;
             break;
@@ -268,8 +128,13 @@ int cmd_comfort(int argc, char **argv)
     if ((rc = cli_one_operand(CMD, argc, argv, &in.path)) != 0) {
         return rc;
     }
-    if (!(cfg.zone_s >= cfg.block_s)) {
-        return cli_usage_error(CMD, "--zone-s %g must be >= --block-s %g", cfg.zone_s, cfg.block_s);
+    pw_context *check = pw_context_create();
+    if (check && pw_comfort_config_check(check, &cfg) != PW_OK) {
+        rc = cli_usage_error(CMD, "%s", pw_context_message(check));
+    }
+    pw_context_destroy(check);
+    if (rc != 0) {
+        return rc;
     }
 
     pw_context *ctx = cli_context_create();
@@ -284,10 +149,10 @@ int cmd_comfort(int argc, char **argv)
     cli_selection selection;
     size_t sel[CLI_MAX_CHANNELS];
     size_t n_sel = 0, n_groups = 0;
-    group groups[MAX_GROUPS];
-    group_user gusers[MAX_GROUPS];
+    cli_comfort_group groups[MAX_GROUPS];
+    cli_comfort_user gusers[MAX_GROUPS];
     memset(groups, 0, sizeof groups);
-    sink s;
+    cli_comfort_sink s;
     memset(&s, 0, sizeof s);
     double fs = 0;
 
@@ -365,11 +230,10 @@ int cmd_comfort(int argc, char **argv)
         rc = CLI_EX_SOFTWARE;
         goto done;
     }
-    comfort_stage cs = {&cfg, groups, gusers, n_groups, &s};
-    static const pw_stream_consumer comfort_fns = {comfort_begin, comfort_push, comfort_end, 0};
+    cli_comfort_stage cs = {&cfg, groups, gusers, n_groups, &s};
     pw_stream *stream = NULL;
     rc = cli_stream_create(ctx, &stream);
-    if (rc == 0 && pw_stream_add_consumer(stream, &comfort_fns, &cs) != PW_OK) {
+    if (rc == 0 && pw_stream_add_consumer(stream, &cli_comfort_consumer, &cs) != PW_OK) {
         rc = cli_report(ctx);
     }
     if (rc == 0) {
@@ -390,11 +254,11 @@ int cmd_comfort(int argc, char **argv)
     fprintf(f, "%sposition,t_start_s,t_end_s,speed_kmh,a_x_ms2,a_y_ms2,a_z_ms2,cc_x,cc_y,cc_z\n",
             n_runs > 1 ? "run," : "");
     for (size_t i = 0; i < s.nb; i++) {
-        const block_row *b = &s.blocks[i];
+        const cli_comfort_block_row *b = &s.blocks[i];
         if (n_runs > 1) {
             fprintf(f, "%s,", pw_campaign_run(campaign, runs[b->run])->name);
         }
-        quoted(f, groups[b->group].position);
+        cli_csv_quoted(f, groups[b->group].position);
         fprintf(f, ",%.10g,%.10g", b->b.t_start_s, b->b.t_end_s);
         cli_csv_num(f, 3.6 * b->b.speed_mps);
         for (int a = 0; a < 3; a++) {
@@ -420,11 +284,11 @@ int cmd_comfort(int argc, char **argv)
                 "a_zp95_ms2,n_mv,comfort_class\n",
                 n_runs > 1 ? "run," : "");
         for (size_t i = 0; i < s.nz; i++) {
-            const zone_row *z = &s.zones[i];
+            const cli_comfort_zone_row *z = &s.zones[i];
             if (n_runs > 1) {
                 fprintf(f, "%s,", pw_campaign_run(campaign, runs[z->run])->name);
             }
-            quoted(f, groups[z->group].position);
+            cli_csv_quoted(f, groups[z->group].position);
             fprintf(f, ",%zu,%.10g,%.10g,%zu,%d", z->z.index, z->z.t_start_s, z->z.t_end_s,
                     z->z.n_blocks, z->z.complete);
             for (int a = 0; a < 3; a++) {
@@ -439,7 +303,7 @@ int cmd_comfort(int argc, char **argv)
         }
     }
     for (size_t i = 0; i < s.nz && cli_verbosity >= 1; i++) {
-        const zone_row *z = &s.zones[i];
+        const cli_comfort_zone_row *z = &s.zones[i];
         int axes = 0;
         for (int a = 0; a < 3; a++) {
             axes += !isnan(z->z.a_p95[a]);
@@ -466,8 +330,9 @@ int cmd_comfort(int argc, char **argv)
         fprintf(y, "input: \"%s\"\n", in.path);
         fprintf(y, "definition: \"EN 12299 continuous comfort and N_MV, docs/comfort.md\"\n");
         fprintf(y, "weightings: \"Wd (x, y), Wb (z); cascaded biquads, bilinear pre-warped\"\n");
-        fprintf(y, "block_s: %.10g\nzone_s: %.10g\npercentile: %.10g\n", cfg.block_s, cfg.zone_s,
-                cfg.percentile);
+        size_t n_rows;
+        const pw_setting *rows = pw_comfort_settings(&n_rows);
+        cli_settings_yaml(y, rows, n_rows, &cfg);
         fprintf(y, "percentile_estimator: \"linear interpolation at rank p/100*(n-1)\"\n");
         fprintf(y, "fs_hz: %.10g\n", fs);
         fprintf(y, "positions:\n");

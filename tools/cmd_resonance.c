@@ -30,32 +30,49 @@ enum {
     OPT_PLOT,
 };
 
+static const cli_alias aliases[] = {
+    {OPT_BIN_KMH, "--bin-kmh", "W", "bin_width_kmh", NULL, NULL, NULL, NULL},
+    {OPT_MAX_KMH, "--max-kmh", "V", "max_speed_kmh", NULL, NULL, NULL, NULL},
+    {OPT_MIN_WINDOWS, "--min-windows", "N", "min_windows", NULL, NULL, NULL, NULL},
+    {OPT_MIN_PROMINENCE, "--min-prominence", "P", "min_prominence", NULL, NULL, NULL, NULL},
+    CLI_SPERLING_ALIASES};
+#define N_ALIASES (sizeof aliases / sizeof *aliases)
+
+/* The settings of the command: speed bins, then the Sperling ride index. */
+static void settings_init(cli_settings *cs, pw_ride_bins_config *bcfg, pw_sperling_config *cfg)
+{
+    cli_settings_init(cs, CMD, aliases, N_ALIASES);
+    pw_ride_bins_config_init(bcfg);
+    size_t n;
+    const pw_setting *rows = pw_ride_bins_settings(&n);
+    cli_settings_add(cs, "Speed bins", rows, n, bcfg);
+    cli_sperling_init(cfg, cs);
+}
+
 static void usage(FILE *f)
 {
+    fprintf(f, "Usage: polywear resonance INPUT [OPTIONS]\n"
+               "\n"
+               "Speed-binned Sperling ride index and resonance speeds. A resonance speed is a\n"
+               "bin whose mean Wz is a local maximum among the populated bins (not the lowest or\n"
+               "highest) with prominence >= --min-prominence; it is explained by f = n V/(pi D):\n"
+               "the suspect order n = f pi D / V from the dominant frequency of each window.\n"
+               "\n"
+               "Binning and flagging, ride index (as `polywear ride`):\n"
+               "  --wheel-diameter M   wheel diameter [m]; default the campaign's\n"
+               "                       vehicle.wheel_diameter_m\n"
+               "  --mode-frequencies F1,F2,...  modal frequencies [Hz] (model or `polywear\n"
+               "                       peaks`): the mode nearest the dominant frequency and its\n"
+               "                       order are reported too\n"
+               "  -c, --channel NAME[:vertical|:lateral]  repeatable; default every vertical/\n"
+               "                       lateral channel (use e.g. --band 0.5:100 for bogie or\n"
+               "                       motor channels)\n");
+    cli_settings cs;
+    pw_ride_bins_config bcfg;
+    pw_sperling_config cfg;
+    settings_init(&cs, &bcfg, &cfg);
+    cli_settings_help(f, &cs);
     fprintf(f,
-            "Usage: polywear resonance INPUT [OPTIONS]\n"
-            "\n"
-            "Speed-binned Sperling ride index and resonance speeds. A resonance speed is a\n"
-            "bin whose mean Wz is a local maximum among the populated bins (not the lowest or\n"
-            "highest) with prominence >= --min-prominence; it is explained by f = n V/(pi D):\n"
-            "the suspect order n = f pi D / V from the dominant frequency of each window.\n"
-            "\n"
-            "Binning and flagging:\n"
-            "  --wheel-diameter M   wheel diameter [m]; default the campaign's\n"
-            "                       vehicle.wheel_diameter_m\n"
-            "  --bin-kmh W          speed bin width [km/h], default 5\n"
-            "  --max-kmh V          upper end of the binned speeds [km/h], default 400\n"
-            "  --min-windows N      windows a bin needs to take part, default 2\n"
-            "  --min-prominence P   prominence of a flagged peak [Wz], default 0.1\n"
-            "  --mode-frequencies F1,F2,...  modal frequencies [Hz] (model or `polywear\n"
-            "                       peaks`): the mode nearest the dominant frequency and its\n"
-            "                       order are reported too\n"
-            "Ride index (as `polywear ride`):\n"
-            "  -c, --channel NAME[:vertical|:lateral]  repeatable; default every vertical/\n"
-            "                       lateral channel\n"
-            "  --window-s S, --step-s S, --weighting rational|table, --method rms|lines,\n"
-            "  --band LO:HI         (defaults 5 s, = window, rational, rms, 0.5:30 Hz; use e.g.\n"
-            "                       --band 0.5:100 for bogie or motor channels)\n"
             "Output:\n"
             "  -o, --output FILE    per-bin CSV ('-' = stdout, the default); FILE.yaml records\n"
             "                       the settings\n"
@@ -115,6 +132,7 @@ int cmd_resonance(int argc, char **argv)
     static const struct option longopts[] = {
         CLI_INPUT_LONG_OPTIONS,
         CLI_SPERLING_LONG_OPTIONS,
+        CLI_SETTINGS_LONG_OPTIONS,
         {"wheel-diameter", required_argument, NULL, OPT_DIAMETER},
         {"bin-kmh", required_argument, NULL, OPT_BIN_KMH},
         {"max-kmh", required_argument, NULL, OPT_MAX_KMH},
@@ -128,11 +146,11 @@ int cmd_resonance(int argc, char **argv)
     };
     cli_input in;
     memset(&in, 0, sizeof in);
-    pw_sperling_config cfg;
-    pw_sperling_config_init(&cfg);
+    cli_settings cs;
     pw_ride_bins_config bcfg;
-    pw_ride_bins_config_init(&bcfg);
-    double diameter = NAN, bin_kmh = 5.0, max_kmh = 400.0;
+    pw_sperling_config cfg;
+    settings_init(&cs, &bcfg, &cfg);
+    double diameter = NAN;
     double modes[MAX_MODES];
     size_t n_modes = 0;
     const char *output = "-", *flagged_path = NULL, *plot_path = NULL;
@@ -148,7 +166,7 @@ int cmd_resonance(int argc, char **argv)
         int used = c == 'c' ? cli_ride_channel_option(&ca, &in, CMD, optarg)
                             : cli_common_option(&in, CMD, c, optarg, argv, usage, &rc);
         if (used == 0) {
-            used = cli_sperling_option(&cfg, CMD, c, optarg);
+            used = cli_settings_option(&cs, c, optarg, &rc);
         }
         if (used < 0) {
             return rc;
@@ -166,35 +184,6 @@ int cmd_resonance(int argc, char **argv)
                                        "option --wheel-diameter: %s m is not a plausible "
                                        "wheel diameter (0.1..3 m)",
                                        optarg);
-            }
-            break;
-        case OPT_BIN_KMH:
-            if (cli_parse_double(CMD, "--bin-kmh", optarg, &bin_kmh) != 0) {
-                return CLI_EX_USAGE;
-            }
-            if (!(bin_kmh > 0)) {
-                return cli_usage_error(CMD, "option --bin-kmh: must be > 0 km/h");
-            }
-            break;
-        case OPT_MAX_KMH:
-            if (cli_parse_double(CMD, "--max-kmh", optarg, &max_kmh) != 0) {
-                return CLI_EX_USAGE;
-            }
-            break;
-        case OPT_MIN_WINDOWS:
-            if (cli_parse_size(CMD, "--min-windows", optarg, &bcfg.min_windows) != 0) {
-                return CLI_EX_USAGE;
-            }
-            if (bcfg.min_windows == 0) {
-                return cli_usage_error(CMD, "option --min-windows: must be >= 1");
-            }
-            break;
-        case OPT_MIN_PROMINENCE:
-            if (cli_parse_double(CMD, "--min-prominence", optarg, &bcfg.min_prominence) != 0) {
-                return CLI_EX_USAGE;
-            }
-            if (!(bcfg.min_prominence >= 0)) {
-                return cli_usage_error(CMD, "option --min-prominence: must be >= 0");
             }
             break;
         case OPT_MODES:
@@ -219,11 +208,19 @@ int cmd_resonance(int argc, char **argv)
         (rc = cli_check_plot_path(CMD, "--plot", plot_path)) != 0) {
         return rc;
     }
-    if (!(max_kmh > bin_kmh)) {
-        return cli_usage_error(CMD, "--max-kmh %g must exceed --bin-kmh %g", max_kmh, bin_kmh);
+    if ((rc = cli_sperling_finish(&cfg, CMD)) != 0) {
+        return rc;
     }
-    bcfg.bin_width_mps = bin_kmh / 3.6;
-    bcfg.max_speed_mps = max_kmh / 3.6;
+    {
+        pw_context *check = pw_context_create();
+        if (check && pw_ride_bins_config_check(check, &bcfg) != PW_OK) {
+            rc = cli_usage_error(CMD, "%s", pw_context_message(check));
+        }
+        pw_context_destroy(check);
+        if (rc != 0) {
+            return rc;
+        }
+    }
 
     pw_context *ctx = cli_context_create();
     if (!ctx) {
@@ -385,45 +382,10 @@ int cmd_resonance(int argc, char **argv)
         rc = cli_report(ctx);
         goto done;
     }
-    if (flagged_path) {
-        if (cli_output_open(ctx, flagged_path, &out) != PW_OK) {
-            rc = cli_report(ctx);
-            goto done;
-        }
-        f = pw_output_file(out);
-        fprintf(f, "run,channel,speed_kmh,speed_weighted_kmh,wz_mean,prominence,f_dominant_hz,"
-                   "order,suspect_order,order_distance,mode_hz,mode_order,mode_suspect_order,"
-                   "mode_order_distance\n");
-        for (size_t i = 0; i < n_flagged; i++) {
-            const pw_resonance *q = &flagged[i];
-            fprintf(f, "%s,%s", pw_campaign_run(campaign, runs[flag_run[i]])->name,
-                    pw_campaign_channel(campaign, channels[q->channel])->name);
-            cli_csv_num(f, 3.6 * q->speed_mps);
-            cli_csv_num(f, 3.6 * q->speed_weighted_mps);
-            cli_csv_num(f, q->wz_mean);
-            cli_csv_num(f, q->prominence);
-            cli_csv_num(f, q->f_dominant_hz);
-            cli_csv_num(f, q->order);
-            if (q->order_nearest >= 1) {
-                fprintf(f, ",%ld", q->order_nearest);
-                cli_csv_num(f, q->order_distance);
-            } else {
-                fprintf(f, ",nan,nan"); /* no wheel order below n = 0.5 */
-            }
-            cli_csv_num(f, q->mode_hz);
-            cli_csv_num(f, q->mode_order);
-            if (n_modes) {
-                fprintf(f, ",%ld", q->mode_order_nearest);
-            } else {
-                fprintf(f, ",nan");
-            }
-            cli_csv_num(f, q->mode_order_distance);
-            fputc('\n', f);
-        }
-        if (pw_output_commit(ctx, out) != PW_OK) {
-            rc = cli_report(ctx);
-            goto done;
-        }
+    if (flagged_path &&
+        (rc = cli_resonance_write_flagged(ctx, flagged_path, campaign, runs, channels, flagged,
+                                          flag_run, n_flagged, n_modes)) != 0) {
+        goto done;
     }
     if (plot_path) {
         rc = cli_resonance_plot(ctx, plot_path, campaign, runs, n_runs, channels, n_ch, sinks,
@@ -470,9 +432,9 @@ int cmd_resonance(int argc, char **argv)
         fprintf(y, "definition: \"speed-binned Sperling Wz, docs/resonance.md\"\n");
         fprintf(y, "wheel_diameter_m: %.10g\nwheel_diameter_source: %s\n", diameter,
                 diameter_from_campaign ? "campaign" : "option");
-        fprintf(y, "bin_width_kmh: %.10g\nmax_speed_kmh: %.10g\n", bin_kmh, max_kmh);
-        fprintf(y, "min_windows: %zu\nmin_prominence: %.10g\n", bcfg.min_windows,
-                bcfg.min_prominence);
+        size_t n_rows;
+        const pw_setting *rows = pw_ride_bins_settings(&n_rows);
+        cli_settings_yaml(y, rows, n_rows, &bcfg);
         fprintf(y, "flag_rule: \"local maximum of the bin mean Wz among populated bins (ends "
                    "excluded), prominence >= min_prominence\"\n");
         fprintf(y, "order: \"power-weighted mean over windows of f_w*pi*D/V_w\"\n");
@@ -481,12 +443,8 @@ int cmd_resonance(int argc, char **argv)
             fprintf(y, "%s%.10g", m ? ", " : "", modes[m]);
         }
         fprintf(y, "]\n");
-        fprintf(y, "weighting: %s\nmethod: %s\n",
-                cfg.weighting == PW_SPERLING_TABLE ? "table" : "rational",
-                cfg.method == PW_SPERLING_LINES ? "lines" : "rms");
-        fprintf(y, "band_hz: [%.10g, %.10g]\nwindow_s: %.10g\nstep_s: %.10g\nfs_hz: %.10g\n",
-                cfg.band_lo_hz, cfg.band_hi_hz, cfg.window_s,
-                cfg.step_s == 0 ? cfg.window_s : cfg.step_s, fs);
+        cli_sperling_yaml(y, &cfg);
+        fprintf(y, "fs_hz: %.10g\n", fs);
         fprintf(y, "channels:\n");
         for (size_t k = 0; k < n_ch; k++) {
             fprintf(y, "  - {name: \"%s\", direction: %s}\n",

@@ -119,3 +119,47 @@ int cli_resonance_plot(pw_context *ctx, const char *path, const pw_campaign *cam
     free(grouped);
     return cli_plot_close(ctx, member, rc);
 }
+
+int cli_resonance_write_flagged(pw_context *ctx, const char *path, const pw_campaign *campaign,
+                                const size_t *runs, const size_t *channels,
+                                const pw_resonance *flagged, const size_t *flag_run,
+                                size_t n_flagged, size_t n_modes)
+{
+    pw_output *out = NULL;
+    if (cli_output_open(ctx, path, &out) != PW_OK) {
+        return cli_report(ctx);
+    }
+    FILE *f = pw_output_file(out);
+    {
+        fprintf(f, "run,channel,speed_kmh,speed_weighted_kmh,wz_mean,prominence,f_dominant_hz,"
+                   "order,suspect_order,order_distance,mode_hz,mode_order,mode_suspect_order,"
+                   "mode_order_distance\n");
+        for (size_t i = 0; i < n_flagged; i++) {
+            const pw_resonance *q = &flagged[i];
+            fprintf(f, "%s,%s", pw_campaign_run(campaign, runs[flag_run[i]])->name,
+                    pw_campaign_channel(campaign, channels[q->channel])->name);
+            cli_csv_num(f, 3.6 * q->speed_mps);
+            cli_csv_num(f, 3.6 * q->speed_weighted_mps);
+            cli_csv_num(f, q->wz_mean);
+            cli_csv_num(f, q->prominence);
+            cli_csv_num(f, q->f_dominant_hz);
+            cli_csv_num(f, q->order);
+            if (q->order_nearest >= 1) {
+                fprintf(f, ",%ld", q->order_nearest);
+                cli_csv_num(f, q->order_distance);
+            } else {
+                fprintf(f, ",nan,nan"); /* no wheel order below n = 0.5 */
+            }
+            cli_csv_num(f, q->mode_hz);
+            cli_csv_num(f, q->mode_order);
+            if (n_modes) {
+                fprintf(f, ",%ld", q->mode_order_nearest);
+            } else {
+                fprintf(f, ",nan");
+            }
+            cli_csv_num(f, q->mode_order_distance);
+            fputc('\n', f);
+        }
+    }
+    return pw_output_commit(ctx, out) == PW_OK ? 0 : cli_report(ctx);
+}

@@ -237,9 +237,65 @@ typedef struct {
     pw_context *ctx;
 } cli_bin_sink;
 
+/* CSV run,channel,speed_kmh,... of the flagged resonance speeds (flag_run: each one's run
+ * slot; n_modes: modal frequencies given). 0 or an exit code (printed). */
+int cli_resonance_write_flagged(pw_context *ctx, const char *path, const pw_campaign *campaign,
+                                const size_t *runs, const size_t *channels,
+                                const pw_resonance *flagged, const size_t *flag_run,
+                                size_t n_flagged, size_t n_modes);
 int cli_resonance_plot(pw_context *ctx, const char *path, const pw_campaign *campaign,
                        const size_t *runs, size_t n_runs, const size_t *channels, size_t n_ch,
                        const cli_bin_sink *sinks, const pw_resonance *flagged,
                        const size_t *flag_run, size_t n_flagged, double diameter);
+
+/* ---- Comfort stage (comfort_out.c) ---------------------------------------------------- */
+
+/* One carbody position: its channels (1..3 axes) and their pw_comfort. */
+typedef struct {
+    const char *position;
+    size_t n;      /* channels in the group */
+    size_t sel[3]; /* indices into the selected channel list */
+    pw_comfort_axis axis[3];
+    pw_comfort *cm;
+    double *buf; /* PW_STREAM_DEFAULT_FRAMES x n */
+} cli_comfort_group;
+
+typedef struct {
+    size_t run, group;
+    pw_comfort_block b;
+} cli_comfort_block_row;
+
+typedef struct {
+    size_t run, group;
+    pw_comfort_zone z;
+} cli_comfort_zone_row;
+
+typedef struct {
+    cli_comfort_block_row *blocks;
+    size_t nb, capb;
+    cli_comfort_zone_row *zones;
+    size_t nz, capz;
+    size_t run, group;
+} cli_comfort_sink;
+
+typedef struct {
+    cli_comfort_sink *s;
+    size_t group;
+} cli_comfort_user;
+
+/* All position groups of a run as one stream consumer: each group gathers its axes. */
+typedef struct {
+    const pw_comfort_config *cfg;
+    cli_comfort_group *groups;
+    cli_comfort_user *gusers;
+    size_t n_groups;
+    cli_comfort_sink *s;
+} cli_comfort_stage;
+
+/* The consumer of a cli_comfort_stage (user pointer): creates each group's pw_comfort at a
+ * run's begin (the run's fs), pushes its axes, finishes and destroys it at the end. */
+extern const pw_stream_consumer cli_comfort_consumer;
+/* A free-text CSV cell in double quotes (quotes doubled). */
+void cli_csv_quoted(FILE *f, const char *s);
 
 #endif
