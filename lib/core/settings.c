@@ -262,7 +262,17 @@ static pw_status names_error(pw_context *ctx, const pw_setting *s, const char *w
     unsigned best_d = 0;
     size_t len = strlen(word);
     unsigned limit = (unsigned)(len / 3 > 2 ? len / 3 : 2);
-    for (size_t i = 0; i < s->n_choices; i++) {
+    /* A prefix relation ("hanning" for "hann") beats a small edit distance, so that "hanning"
+     * suggests "hann", not "hamming". */
+    for (size_t i = 0; i < s->n_choices && len > 0; i++) {
+        size_t ln = strlen(s->choices[i].name);
+        if (strncmp(word, s->choices[i].name, len < ln ? len : ln) == 0) {
+            best = s->choices[i].name;
+            break;
+        }
+    }
+    int prefixed = best != NULL;
+    for (size_t i = 0; i < s->n_choices && !prefixed; i++) {
         unsigned d = pw_edit_distance(word, s->choices[i].name);
         if (d <= limit && (!best || d < best_d)) {
             best = s->choices[i].name;

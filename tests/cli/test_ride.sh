@@ -59,7 +59,8 @@ for method in rms lines; do
     t1=$(awk -F, 'NR == 7 { print $2 }' ride-$method.csv)
     near "$t1" 30 1e-9 0 "ride t_end of the last window"
     [ -f ride-$method.csv.yaml ] && grep -q "^method: $method" ride-$method.csv.yaml &&
-        grep -q '^band_hz: \[0.5, 30\]' ride-$method.csv.yaml && ok "ride sidecar" ||
+        grep -q '^band_lo_hz: 0.5  # Hz' ride-$method.csv.yaml &&
+        grep -q '^band_hi_hz: 30  # Hz' ride-$method.csv.yaml && ok "ride sidecar" ||
         bad "ride sidecar missing or incomplete"
 done
 # Window/step bookkeeping: 5 s windows every 2 s over 30 s = 13 windows.

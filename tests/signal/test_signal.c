@@ -13,6 +13,7 @@ int suite_campbell(void);
 int suite_roughness(void);
 int suite_harmonics(void);
 int suite_pass(void);
+int suite_settings(void);
 
 int main(void)
 {
@@ -26,6 +27,7 @@ int main(void)
     failed += suite_roughness();
     failed += suite_harmonics();
     failed += suite_pass();
+    failed += suite_settings();
     fprintf(stderr, "test_signal: %d suite(s) failed\n", failed);
     return failed ? 1 : 0;
 }
