@@ -385,6 +385,11 @@ int cli_stream_runs(pw_context *ctx, pw_stream *stream, const pw_campaign *campa
                     const size_t *runs, size_t n_runs, const size_t *channels, size_t n_ch,
                     const char *label, pw_stream_run *info);
 
+/* A comma-separated list of positive finite frequencies [Hz] (at most max) for option opt:
+ * 0, or CLI_EX_USAGE with the error printed. */
+int cli_parse_frequencies(const char *cmd, const char *opt, const char *arg, double *values,
+                          size_t max, size_t *n);
+
 /* Parse a polygon term ORDER:DEPTH_MM[:PHASE_DEG] (integer order >= 1, depth >= 0) into SI
  * (depth [m], phase [rad]); prints a usage error for `cmd` and returns CLI_EX_USAGE on bad
  * text, 0 on success. */

@@ -399,6 +399,29 @@ int cli_ride_channels(const char *cmd, const cli_input *in, const cli_channel_ar
     return 0;
 }
 
+int cli_parse_frequencies(const char *cmd, const char *opt, const char *arg, double *values,
+                          size_t max, size_t *n)
+{
+    *n = 0;
+    const char *p = arg;
+    while (*p) {
+        char *end = NULL;
+        double v = strtod(p, &end);
+        if (end == p || !(v > 0) || !isfinite(v) || (*end != ',' && *end != '\0')) {
+            return cli_usage_error(cmd,
+                                   "option %s: '%s': comma-separated list of positive "
+                                   "frequencies [Hz] expected",
+                                   opt, arg);
+        }
+        if (*n >= max) {
+            return cli_usage_error(cmd, "option %s: at most %zu values", opt, max);
+        }
+        values[(*n)++] = v;
+        p = *end == ',' ? end + 1 : end;
+    }
+    return *n ? 0 : cli_usage_error(cmd, "option %s: empty list", opt);
+}
+
 int cli_parse_polygon(const char *cmd, const char *text, pw_polygon *p)
 {
     char *end;

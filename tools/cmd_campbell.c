@@ -34,6 +34,37 @@ enum {
     OPT_RANGE_DB,
 };
 
+/* The command's defaults that differ from the library's (pw_campbell_config_init): nperseg
+ * automatic (the power of two giving about 1 Hz), speeds mapped up to 120 km/h. */
+#define DEFAULT_SPEED_MAX_KMH 120.0
+
+static const cli_alias aliases[] = {
+    {OPT_DIAMETER, "--wheel-diameter", "M", "wheel_diameter_m", NULL, NULL, NULL, NULL},
+    {OPT_NPERSEG, "--nperseg", "N", "nperseg", NULL, NULL, NULL,
+     "automatic, the power of two with fs/N <= 1 Hz"},
+    {OPT_NOVERLAP, "--noverlap", "N", "noverlap", NULL, NULL, NULL, NULL},
+    {OPT_SPEED_BIN, "--speed-bin-kmh", "KMH", "speed_bin_kmh", NULL, NULL, NULL, NULL},
+    {OPT_SPEED_MIN, "--speed-min-kmh", "KMH", "speed_min_kmh", NULL, NULL, NULL, NULL},
+    {OPT_SPEED_MAX, "--speed-max-kmh", "KMH", "speed_max_kmh", NULL, NULL, NULL, "120"},
+    {OPT_SPR, "--samples-per-rev", "N", "samples_per_rev", NULL, NULL, NULL, NULL},
+    {OPT_REVS, "--revs-per-segment", "N", "revs_per_segment", NULL, NULL, NULL, NULL},
+    {OPT_MIN_SPEED, "--min-speed-kmh", "KMH", "min_speed_kmh", NULL, NULL, NULL, NULL},
+};
+
+/* The settings of the command: the map, then the order spectrum. */
+static void settings_init(cli_settings *cs, pw_campbell_config *cc, pw_order_config *oc)
+{
+    cli_settings_init(cs, CMD, aliases, sizeof aliases / sizeof *aliases);
+    pw_campbell_config_init(cc);
+    cc->speed_max_mps = DEFAULT_SPEED_MAX_KMH / 3.6;
+    pw_order_config_init(oc);
+    size_t n;
+    const pw_setting *rows = pw_campbell_settings(&n);
+    cli_settings_add(cs, "Campbell map", rows, n, cc);
+    rows = pw_order_settings(&n);
+    cli_settings_add(cs, "Order spectrum", rows, n, oc);
+}
+
 static void usage(FILE *f)
 {
     fprintf(f,
@@ -45,23 +76,21 @@ static void usage(FILE *f)
             "order spectrum of the signal resampled to uniform wheel angle (theta = int 2V/D dt,\n"
             "only where V > --min-speed-kmh), density per order.\n\n"
             "  -c, --channel NAME      the channel (exactly one)\n"
-            "  --wheel-diameter M      wheel diameter [m] (default: the campaign's vehicle)\n"
             "  --plot FILE             map with order/mode lines + order spectrum (.png/.svg)\n"
             "  --orders A:B            order lines drawn (default 1:30)\n"
             "  --mode-frequencies LIST modal frequencies [Hz] drawn as lines, comma-separated\n"
             "  -o, --output FILE       map as CSV speed_mps,speed_kmh,frequency_hz,level_db,\n"
             "                          segments (bins with data only)\n"
             "  --order-spectrum FILE   order,psd_per_order [(m/s^2)^2 per order]\n"
-            "  --nperseg N             STFT segment [samples] (default: power of two, ~1 s)\n"
-            "  --noverlap N            overlap [samples] (default nperseg/2)\n"
-            "  --speed-bin-kmh KMH     speed bin width (default 2)\n"
-            "  --speed-min-kmh KMH, --speed-max-kmh KMH  map range (default 0 .. 120)\n"
             "  --fmax HZ               highest frequency mapped and plotted (default fs/2)\n"
             "  --range-db DB           colour range below the maximum (default 60)\n"
-            "  --samples-per-rev N     angular resampling (default 256, orders up to N/2)\n"
-            "  --revs-per-segment N    revolutions per order segment (default 16: 1/16 order)\n"
-            "  --min-speed-kmh KMH     order tracking only above this speed (default 10)\n\n%s",
-            CLI_INPUT_HELP);
+            "Map and order spectrum:\n");
+    cli_settings cs;
+    pw_campbell_config cc;
+    pw_order_config oc;
+    settings_init(&cs, &cc, &oc);
+    cli_settings_help(f, &cs);
+    fprintf(f, "\n%s", CLI_INPUT_HELP);
 }
 
 static size_t pow2_for_resolution(double fs, double df)
@@ -71,28 +100,6 @@ static size_t pow2_for_resolution(double fs, double df)
         n *= 2;
     }
     return n;
-}
-
-static int parse_modes(const char *arg, double *modes, size_t *n)
-{
-    *n = 0;
-    const char *p = arg;
-    while (*p) {
-        char *end = NULL;
-        double v = strtod(p, &end);
-        if (end == p || !(v > 0) || !isfinite(v) || (*end != ',' && *end != '\0')) {
-            return cli_usage_error(CMD,
-                                   "--mode-frequencies '%s': comma-separated list of "
-                                   "positive frequencies [Hz] expected",
-                                   arg);
-        }
-        if (*n >= MAX_MODES) {
-            return cli_usage_error(CMD, "--mode-frequencies: at most %d values", MAX_MODES);
-        }
-        modes[(*n)++] = v;
-        p = *end == ',' ? end + 1 : end;
-    }
-    return *n ? 0 : cli_usage_error(CMD, "--mode-frequencies: empty list");
 }
 
 /* The map and the order spectrum of one channel as one stream consumer; both are created
@@ -158,20 +165,31 @@ int cmd_campbell(int argc, char **argv)
         {"revs-per-segment", required_argument, NULL, OPT_REVS},
         {"min-speed-kmh", required_argument, NULL, OPT_MIN_SPEED},
         {"range-db", required_argument, NULL, OPT_RANGE_DB},
+        CLI_SETTINGS_LONG_OPTIONS,
         {NULL, 0, NULL, 0}};
     cli_input in;
     memset(&in, 0, sizeof in);
     const char *map_path = NULL, *plot_path = NULL, *orders_path = NULL;
-    double diameter = NAN, fmax = NAN, range_db = 60;
-    double speed_bin_kmh = 2, speed_min_kmh = 0, speed_max_kmh = 120, min_speed_kmh = 10;
-    size_t n_lo = 1, n_hi = 30, nperseg = 0, noverlap = (size_t)-1, spr = 256, revs = 16;
+    double fmax = NAN, range_db = 60;
+    size_t n_lo = 1, n_hi = 30;
+    cli_settings cs;
+    pw_campbell_config cc;
+    pw_order_config oc;
+    settings_init(&cs, &cc, &oc);
     double modes[MAX_MODES];
     size_t n_modes = 0;
     int c;
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":c:o:h", longopts, NULL)) != -1) {
-        int bad = 0;
+        int bad = 0, code = 0;
+        int used = cli_settings_option(&cs, c, optarg, &code);
+        if (used < 0) {
+            return code;
+        }
+        if (used == 1) {
+            continue;
+        }
         switch (c) {
         case 'o':
             map_path = optarg;
@@ -181,12 +199,6 @@ int cmd_campbell(int argc, char **argv)
             break;
         case OPT_ORDER_SPECTRUM:
             orders_path = optarg;
-            break;
-        case OPT_DIAMETER:
-            bad = cli_parse_double(CMD, "--wheel-diameter", optarg, &diameter);
-            if (!bad && !(diameter >= 0.2 && diameter <= 2.0)) {
-                return cli_usage_error(CMD, "--wheel-diameter %s m is outside 0.2..2 m", optarg);
-            }
             break;
         case OPT_ORDERS: {
             unsigned long a = 0, b = 0;
@@ -200,47 +212,15 @@ int cmd_campbell(int argc, char **argv)
             break;
         }
         case OPT_MODES:
-            if (parse_modes(optarg, modes, &n_modes) != 0) {
+            if (cli_parse_frequencies(CMD, "--mode-frequencies", optarg, modes, MAX_MODES,
+                                      &n_modes) != 0) {
                 return CLI_EX_USAGE;
             }
-            break;
-        case OPT_NPERSEG:
-            bad = cli_parse_size(CMD, "--nperseg", optarg, &nperseg);
-            if (!bad && nperseg < 8) {
-                return cli_usage_error(CMD, "--nperseg must be >= 8");
-            }
-            break;
-        case OPT_NOVERLAP:
-            bad = cli_parse_size(CMD, "--noverlap", optarg, &noverlap);
-            break;
-        case OPT_SPEED_BIN:
-            bad = cli_parse_double(CMD, "--speed-bin-kmh", optarg, &speed_bin_kmh);
-            if (!bad && !(speed_bin_kmh > 0)) {
-                return cli_usage_error(CMD, "--speed-bin-kmh must be > 0");
-            }
-            break;
-        case OPT_SPEED_MIN:
-            bad = cli_parse_double(CMD, "--speed-min-kmh", optarg, &speed_min_kmh);
-            break;
-        case OPT_SPEED_MAX:
-            bad = cli_parse_double(CMD, "--speed-max-kmh", optarg, &speed_max_kmh);
             break;
         case OPT_FMAX:
             bad = cli_parse_double(CMD, "--fmax", optarg, &fmax);
             if (!bad && !(fmax > 0)) {
                 return cli_usage_error(CMD, "--fmax must be > 0");
-            }
-            break;
-        case OPT_SPR:
-            bad = cli_parse_size(CMD, "--samples-per-rev", optarg, &spr);
-            break;
-        case OPT_REVS:
-            bad = cli_parse_size(CMD, "--revs-per-segment", optarg, &revs);
-            break;
-        case OPT_MIN_SPEED:
-            bad = cli_parse_double(CMD, "--min-speed-kmh", optarg, &min_speed_kmh);
-            if (!bad && !(min_speed_kmh > 0)) {
-                return cli_usage_error(CMD, "--min-speed-kmh must be > 0");
             }
             break;
         case OPT_RANGE_DB:
@@ -250,7 +230,7 @@ int cmd_campbell(int argc, char **argv)
             }
             break;
         default: {
-            int code = CLI_EX_USAGE;
+            code = CLI_EX_USAGE;
             if (cli_common_option(&in, CMD, c, optarg, argv, usage, &code) < 0) {
                 return code;
             }
@@ -266,6 +246,18 @@ int cmd_campbell(int argc, char **argv)
     }
     if (rc != 0) {
         return rc;
+    }
+    {
+        pw_context *check = pw_context_create();
+        if (check &&
+            (pw_campbell_config_check(check, &cc) != PW_OK ||
+             (!isnan(oc.wheel_diameter_m) && pw_order_config_check(check, &oc) != PW_OK))) {
+            rc = cli_usage_error(CMD, "%s", pw_context_message(check));
+        }
+        pw_context_destroy(check);
+        if (rc != 0) {
+            return rc;
+        }
     }
     if (in.n_channels != 1) {
         return cli_usage_error(CMD, "exactly one channel (-c NAME) is needed, %zu given",
@@ -317,6 +309,7 @@ int cmd_campbell(int argc, char **argv)
         rc = CLI_EX_DATAERR;
         goto done;
     }
+    double diameter = oc.wheel_diameter_m;
     if (isnan(diameter)) {
         diameter = pw_campaign_wheel_diameter(campaign);
         if (!(diameter >= 0.2 && diameter <= 2.0)) {
@@ -324,18 +317,9 @@ int cmd_campbell(int argc, char **argv)
             goto done;
         }
     }
-    pw_campbell_config cc;
-    pw_campbell_config_init(&cc);
-    pw_order_config oc;
-    pw_order_config_init(&oc);
-    cc.noverlap = noverlap;
-    cc.speed_bin_mps = speed_bin_kmh / 3.6;
-    cc.speed_min_mps = speed_min_kmh / 3.6;
-    cc.speed_max_mps = speed_max_kmh / 3.6;
     oc.wheel_diameter_m = diameter;
-    oc.samples_per_rev = spr;
-    oc.revs_per_segment = revs;
-    oc.min_speed_mps = min_speed_kmh / 3.6;
+    /* nperseg as given, else automatic at the first run's sample rate (0). */
+    size_t nperseg = cli_settings_given(&cs, "nperseg") ? cc.nperseg : 0;
     campbell_stage st = {&cc, &oc, nperseg, NULL, NULL, 0, 0};
     static const pw_stream_consumer campbell_fns = {campbell_begin, campbell_push, NULL, 0};
     pw_stream *stream = NULL;
@@ -400,7 +384,7 @@ int cmd_campbell(int argc, char **argv)
     if (vmax_seen > cc.speed_max_mps) {
         cli_note("speeds up to %.4g km/h exceed --speed-max-kmh %.4g: those segments are not "
                  "mapped",
-                 vmax_seen * 3.6, speed_max_kmh);
+                 vmax_seen * 3.6, cc.speed_max_mps * 3.6);
     }
     const pw_channel_info *chi = pw_campaign_channel(campaign, ch);
     if (map_path) {
@@ -449,15 +433,20 @@ int cmd_campbell(int argc, char **argv)
         for (size_t i = 0; i < n_runs; i++) {
             fprintf(f, "%s\"%s\"", i ? ", " : "", pw_campaign_run(campaign, runs[i])->name);
         }
-        fprintf(f, "]\nfs_hz: %.17g\nwheel_diameter_m: %.10g\n", fs_all, diameter);
+        fprintf(f, "]\nfs_hz: %.17g\n", fs_all);
+        /* The settings as used (nperseg settled, noverlap as nperseg/2 when automatic, the
+         * wheel diameter given or the campaign's), one line per row of the tables. */
+        pw_campbell_config used = cc;
+        used.noverlap = cc.noverlap == (size_t)-1 ? cc.nperseg / 2 : cc.noverlap;
+        size_t n_rows;
+        const pw_setting *rows = pw_campbell_settings(&n_rows);
+        cli_settings_yaml(f, rows, n_rows, &used);
+        rows = pw_order_settings(&n_rows);
+        cli_settings_yaml(f, rows, n_rows, &oc);
         fprintf(f,
-                "stft: {nperseg: %zu, noverlap: %zu, window: hann, detrend: constant, "
-                "scaling: \"density |X|^2/(fs sum w^2), one-sided\", "
+                "stft: {detrend: constant, scaling: \"density |X|^2/(fs sum w^2), one-sided\", "
                 "frequency_resolution_hz: %.10g}\n",
-                nperseg ? nperseg : cc.nperseg, noverlap == (size_t)-1 ? cc.nperseg / 2 : noverlap,
                 fs_all / (double)cc.nperseg);
-        fprintf(f, "speed_bins_kmh: {min: %.10g, max: %.10g, width: %.10g}\n", speed_min_kmh,
-                speed_max_kmh, speed_bin_kmh);
         fprintf(f,
                 "segments_mapped: %zu\nlevel: \"10 log10(mean PSD of the bin's segments), dB "
                 "re 1 (m/s^2)^2/Hz\"\n",
@@ -469,11 +458,10 @@ int cmd_campbell(int argc, char **argv)
         }
         fprintf(f, "]\n");
         fprintf(f,
-                "order_spectrum: {samples_per_rev: %zu, revs_per_segment: %zu, "
-                "order_resolution: %.10g, min_speed_kmh: %.10g, window: hann, overlap: 0.5, "
-                "segments: %zu, revolutions: %.6g, angle: \"theta = int 2V/D dt "
-                "(trapezoidal)\", interpolation: linear, unit: \"(m/s^2)^2 per order\"}\n",
-                spr, revs, 1.0 / (double)revs, min_speed_kmh, pw_order_spectrum_segments(os),
+                "order_spectrum: {order_resolution: %.10g, overlap: 0.5, segments: %zu, "
+                "revolutions: %.6g, angle: \"theta = int 2V/D dt (trapezoidal)\", "
+                "interpolation: linear, unit: \"(m/s^2)^2 per order\"}\n",
+                1.0 / (double)oc.revs_per_segment, pw_order_spectrum_segments(os),
                 pw_order_spectrum_revolutions(os));
         if (!isnan(fmax)) {
             fprintf(f, "fmax_hz: %.10g\n", fmax);

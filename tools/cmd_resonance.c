@@ -87,32 +87,6 @@ static void usage(FILE *f)
             CLI_INPUT_HELP);
 }
 
-static int parse_modes(const char *arg, double *modes, size_t *n)
-{
-    char buf[2048];
-    snprintf(buf, sizeof buf, "%s", arg);
-    *n = 0;
-    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
-        if (*n >= MAX_MODES) {
-            cli_usage_error(CMD, "option --mode-frequencies: at most %d values", MAX_MODES);
-            return -1;
-        }
-        if (cli_parse_double(CMD, "--mode-frequencies", tok, &modes[*n]) != 0) {
-            return -1;
-        }
-        if (!(modes[*n] > 0)) {
-            cli_usage_error(CMD, "option --mode-frequencies: '%s' must be > 0 Hz", tok);
-            return -1;
-        }
-        (*n)++;
-    }
-    if (*n == 0) {
-        cli_usage_error(CMD, "option --mode-frequencies: no value in '%s'", arg);
-        return -1;
-    }
-    return 0;
-}
-
 static pw_status on_window(void *user, const pw_sperling_window *w)
 {
     cli_bin_sink *s = user;
@@ -187,7 +161,8 @@ int cmd_resonance(int argc, char **argv)
             }
             break;
         case OPT_MODES:
-            if (parse_modes(optarg, modes, &n_modes) != 0) {
+            if (cli_parse_frequencies(CMD, "--mode-frequencies", optarg, modes, MAX_MODES,
+                                      &n_modes) != 0) {
                 return CLI_EX_USAGE;
             }
             break;

@@ -153,20 +153,13 @@ pw_status pw_campbell_create(pw_context *ctx, const pw_campbell_config *cfg, dou
     if (!(fs > 0) || !isfinite(fs)) {
         return PW_FAIL(ctx, PW_EINVAL, "sample rate %g Hz must be > 0", fs);
     }
-    if (cfg->nperseg < 8) {
-        return PW_FAIL(ctx, PW_EINVAL, "STFT segment of %zu samples is shorter than 8",
-                       cfg->nperseg);
+    /* The ranges of the settings table (pw_campbell_settings), as the command line checks
+     * them. */
+    pw_status cst = pw_campbell_config_check(ctx, cfg);
+    if (cst != PW_OK) {
+        return cst;
     }
     size_t noverlap = cfg->noverlap == (size_t)-1 ? cfg->nperseg / 2 : cfg->noverlap;
-    if (noverlap >= cfg->nperseg) {
-        return PW_FAIL(ctx, PW_EINVAL, "overlap %zu must be below the segment length %zu", noverlap,
-                       cfg->nperseg);
-    }
-    if (!(cfg->speed_min_mps >= 0) || !(cfg->speed_max_mps > cfg->speed_min_mps) ||
-        !(cfg->speed_bin_mps > 0) || !isfinite(cfg->speed_max_mps)) {
-        return PW_FAIL(ctx, PW_EINVAL, "speed bins %g..%g m/s by %g m/s are invalid",
-                       cfg->speed_min_mps, cfg->speed_max_mps, cfg->speed_bin_mps);
-    }
     double nb = ceil((cfg->speed_max_mps - cfg->speed_min_mps) / cfg->speed_bin_mps - 1e-9);
     if (nb > 100000) {
         return PW_FAIL(ctx, PW_EINVAL, "%g speed bins are too many", nb);
@@ -370,19 +363,10 @@ pw_status pw_order_spectrum_create(pw_context *ctx, const pw_order_config *cfg, 
     if (!(fs > 0) || !isfinite(fs)) {
         return PW_FAIL(ctx, PW_EINVAL, "sample rate %g Hz must be > 0", fs);
     }
-    if (!(cfg->wheel_diameter_m >= 0.2 && cfg->wheel_diameter_m <= 2.0)) {
-        return PW_FAIL(ctx, PW_EINVAL, "wheel diameter %g m is outside 0.2..2 m",
-                       cfg->wheel_diameter_m);
-    }
-    if (cfg->samples_per_rev < 8 || cfg->revs_per_segment < 1 || cfg->samples_per_rev > 65536 ||
-        cfg->revs_per_segment > 4096) {
-        return PW_FAIL(ctx, PW_EINVAL,
-                       "order resolution: %zu samples per revolution (8..65536) and %zu "
-                       "revolutions per segment (1..4096)",
-                       cfg->samples_per_rev, cfg->revs_per_segment);
-    }
-    if (!(cfg->min_speed_mps > 0) || !isfinite(cfg->min_speed_mps)) {
-        return PW_FAIL(ctx, PW_EINVAL, "minimum speed %g m/s must be > 0", cfg->min_speed_mps);
+    /* The ranges of the settings table (pw_order_settings). */
+    pw_status cst = pw_order_config_check(ctx, cfg);
+    if (cst != PW_OK) {
+        return cst;
     }
     pw_order_spectrum *o = pw_calloc(ctx, 1, sizeof *o);
     if (!o) {

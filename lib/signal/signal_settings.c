@@ -241,3 +241,81 @@ pw_status pw_ride_bins_config_check(pw_context *ctx, const pw_ride_bins_config *
     }
     return PW_OK;
 }
+
+/* ---- Campbell map and order spectrum ------------------------------------------------------- */
+
+static const pw_setting campbell_[] = {
+    R_NUM("nperseg", pw_campbell_config, nperseg, PW_SETTING_SIZE, "", 8, MAX_LEN_, 0, 1024,
+          "STFT segment length [samples]"),
+    R_NUM("noverlap", pw_campbell_config, noverlap, PW_SETTING_SIZE, "", 0, MAX_LEN_,
+          PW_SETTING_NAN_AUTO, NAN,
+          "overlap of the segments [samples], < nperseg (auto: nperseg/2)"),
+    R_NAMES("window", pw_campbell_config, window, windows_, PW_WINDOW_HANN,
+            "window of each STFT segment"),
+    R_KMH("speed_min_kmh", pw_campbell_config, speed_min_mps, 0, INF_, PW_SETTING_MAX_OPEN, 0,
+          "lower edge of the first speed bin"),
+    R_KMH("speed_max_kmh", pw_campbell_config, speed_max_mps, 0, INF_, OPEN_, 100.0 / 3.6,
+          "upper edge of the last speed bin, > speed_min_kmh"),
+    R_KMH("speed_bin_kmh", pw_campbell_config, speed_bin_mps, 0, INF_, OPEN_, 2.0 / 3.6,
+          "speed bin width (at most 1e5 bins)"),
+};
+
+const pw_setting *pw_campbell_settings(size_t *n)
+{
+    *n = NROWS_(campbell_);
+    return campbell_;
+}
+
+pw_status pw_campbell_config_check(pw_context *ctx, const pw_campbell_config *cfg)
+{
+    pw_status st = pw_settings_check(ctx, campbell_, NROWS_(campbell_), cfg);
+    if (st != PW_OK) {
+        return st;
+    }
+    size_t noverlap = cfg->noverlap == (size_t)-1 ? cfg->nperseg / 2 : cfg->noverlap;
+    if (noverlap >= cfg->nperseg) {
+        return PW_FAIL(ctx, PW_EINVAL, "noverlap = %zu must be less than nperseg = %zu", noverlap,
+                       cfg->nperseg);
+    }
+    if (!(cfg->speed_max_mps > cfg->speed_min_mps) ||
+        (cfg->speed_max_mps - cfg->speed_min_mps) / cfg->speed_bin_mps > 1e5) {
+        return PW_FAIL(ctx, PW_EINVAL,
+                       "speed_max_kmh = %.10g km/h: must be > speed_min_kmh = %.10g km/h and give "
+                       "at most 1e5 bins of speed_bin_kmh = %.10g km/h",
+                       3.6 * cfg->speed_max_mps, 3.6 * cfg->speed_min_mps,
+                       3.6 * cfg->speed_bin_mps);
+    }
+    return PW_OK;
+}
+
+static const pw_setting order_[] = {
+    R_NUM("wheel_diameter_m", pw_order_config, wheel_diameter_m, PW_SETTING_DOUBLE, "m", 0.2, 2,
+          PW_SETTING_NAN_AUTO, NAN,
+          "wheel diameter (auto: the campaign's vehicle; a library caller must set it)"),
+    R_NUM("samples_per_rev", pw_order_config, samples_per_rev, PW_SETTING_SIZE, "", 8, 65536, 0,
+          256, "angular samples per revolution (orders up to half of it)"),
+    R_NUM("revs_per_segment", pw_order_config, revs_per_segment, PW_SETTING_SIZE, "", 1, 4096, 0,
+          16, "revolutions per order-spectrum segment (order resolution 1/this)"),
+    R_KMH("min_speed_kmh", pw_order_config, min_speed_mps, 0, INF_, OPEN_, 10.0 / 3.6,
+          "order tracking only above this speed"),
+    R_NAMES("order_window", pw_order_config, window, windows_, PW_WINDOW_HANN,
+            "window of each order-spectrum segment (50 % overlap)"),
+};
+
+const pw_setting *pw_order_settings(size_t *n)
+{
+    *n = NROWS_(order_);
+    return order_;
+}
+
+pw_status pw_order_config_check(pw_context *ctx, const pw_order_config *cfg)
+{
+    pw_status st = pw_settings_check(ctx, order_, NROWS_(order_), cfg);
+    if (st != PW_OK) {
+        return st;
+    }
+    if (isnan(cfg->wheel_diameter_m)) {
+        return PW_FAIL(ctx, PW_EINVAL, "wheel_diameter_m = auto: must be set (in [0.2, 2] m)");
+    }
+    return PW_OK;
+}

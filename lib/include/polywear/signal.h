@@ -696,6 +696,12 @@ typedef struct {
 } pw_campbell_config;
 
 void pw_campbell_config_init(pw_campbell_config *cfg);
+/* Settings table (keys nperseg, noverlap (auto), window, speed_min_kmh, speed_max_kmh,
+ * speed_bin_kmh: speeds typed in km/h) with the defaults of pw_campbell_config_init (the
+ * callback fields have no row), and the checks of pw_campbell_create that do not need fs (the
+ * rows, noverlap < nperseg, speed_max > speed_min, at most 1e5 bins); PW_EINVAL. */
+const pw_setting *pw_campbell_settings(size_t *n);
+pw_status pw_campbell_config_check(pw_context *ctx, const pw_campbell_config *cfg);
 
 typedef struct pw_campbell pw_campbell;
 
@@ -735,6 +741,12 @@ typedef struct {
 } pw_order_config;
 
 void pw_order_config_init(pw_order_config *cfg);
+/* Settings table (keys wheel_diameter_m (NaN = auto, which the check refuses: the caller
+ * sets it), samples_per_rev, revs_per_segment, min_speed_kmh (km/h), order_window) with the
+ * defaults of pw_order_config_init, and the checks of pw_order_spectrum_create that do not
+ * need fs; PW_EINVAL. */
+const pw_setting *pw_order_settings(size_t *n);
+pw_status pw_order_config_check(pw_context *ctx, const pw_order_config *cfg);
 
 typedef struct pw_order_spectrum pw_order_spectrum;
 
