@@ -1,9 +1,9 @@
 /*
  * suite_settings.c — the settings tables of the measuring configurations (Welch, Sperling,
- * peak search, comfort, speed bins): the defaults of every row are those of the config_init
- * functions, the check functions (what the create functions run) refuse every field outside
- * its row's range with the row's key and range in the message, the create functions refuse
- * it the same way, and the YAML lines read back bit for bit.
+ * peak search, comfort, speed bins, Campbell map, order spectrum): the defaults of every row are
+ * those of the config_init functions, the check functions (what the create functions run) refuse
+ * every field outside its row's range with the row's key and range in the message, the create
+ * functions refuse it the same way, and the YAML lines read back bit for bit.
  */
 #include "pw_check.h"
 
@@ -35,6 +35,14 @@ static pw_status check_bins(pw_context *ctx, const void *cfg)
 {
     return pw_ride_bins_config_check(ctx, cfg);
 }
+static pw_status check_campbell(pw_context *ctx, const void *cfg)
+{
+    return pw_campbell_config_check(ctx, cfg);
+}
+static pw_status check_order(pw_context *ctx, const void *cfg)
+{
+    return pw_order_config_check(ctx, cfg);
+}
 
 /* One configuration: its table, its config_init result and its check. */
 typedef struct {
@@ -44,6 +52,7 @@ typedef struct {
     const void *init;
     size_t size;
     check_fn check;
+    const void *valid; /* a configuration that passes the check (NULL: init does) */
 } table_case;
 
 static size_t field_size(pw_setting_type t)
@@ -123,11 +132,12 @@ static int break_field(const pw_setting *s, void *obj)
 static void test_ranges(pw_context *ctx, const table_case *t)
 {
     unsigned char c[512];
-    PW_CHECK(t->check(ctx, t->init) == PW_OK, "%s: defaults pass: %s", t->name,
+    const void *valid = t->valid ? t->valid : t->init;
+    PW_CHECK(t->check(ctx, valid) == PW_OK, "%s: defaults pass: %s", t->name,
              pw_context_message(ctx));
     for (size_t i = 0; i < t->n; i++) {
         const pw_setting *s = &t->rows[i];
-        memcpy(c, t->init, t->size);
+        memcpy(c, valid, t->size);
         if (!break_field(s, c)) {
             continue;
         }
@@ -144,11 +154,11 @@ static void test_ranges(pw_context *ctx, const table_case *t)
             char text[64];
             pw_setting_format_value(s, c, text, sizeof text);
             unsigned char d[512];
-            memcpy(d, t->init, t->size);
+            memcpy(d, valid, t->size);
             pw_context_clear(ctx);
             st = pw_settings_set(ctx, t->rows, t->n, d, s->key, text);
             PW_CHECK(st == PW_ERANGE && strncmp(pw_context_message(ctx), s->key, kl) == 0 &&
-                         memcmp(d, t->init, t->size) == 0,
+                         memcmp(d, valid, t->size) == 0,
                      "%s: %s = %s refused by set, object unchanged: '%s'", t->name, s->key, text,
                      pw_context_message(ctx));
         }
@@ -263,22 +273,32 @@ int suite_settings(void)
     pw_comfort_config_init(&cc);
     pw_ride_bins_config rb;
     pw_ride_bins_config_init(&rb);
-    table_case cases[5] = {
-        {"welch", NULL, 0, &w, sizeof w, check_welch},
-        {"sperling", NULL, 0, &sp, sizeof sp, check_sperling},
-        {"peak search", NULL, 0, &pk, sizeof pk, check_peaks},
-        {"comfort", NULL, 0, &cc, sizeof cc, check_comfort},
-        {"ride bins", NULL, 0, &rb, sizeof rb, check_bins},
+    pw_campbell_config cb;
+    pw_campbell_config_init(&cb);
+    pw_order_config oc, oc_valid;
+    pw_order_config_init(&oc);
+    oc_valid = oc;
+    oc_valid.wheel_diameter_m = 0.7385;
+    table_case cases[7] = {
+        {"welch", NULL, 0, &w, sizeof w, check_welch, NULL},
+        {"sperling", NULL, 0, &sp, sizeof sp, check_sperling, NULL},
+        {"peak search", NULL, 0, &pk, sizeof pk, check_peaks, NULL},
+        {"comfort", NULL, 0, &cc, sizeof cc, check_comfort, NULL},
+        {"ride bins", NULL, 0, &rb, sizeof rb, check_bins, NULL},
+        {"campbell", NULL, 0, &cb, sizeof cb, check_campbell, NULL},
+        {"order spectrum", NULL, 0, &oc, sizeof oc, check_order, &oc_valid},
     };
     cases[0].rows = pw_welch_settings(&cases[0].n);
     cases[1].rows = pw_sperling_settings(&cases[1].n);
     cases[2].rows = pw_peak_search_settings(&cases[2].n);
     cases[3].rows = pw_comfort_settings(&cases[3].n);
     cases[4].rows = pw_ride_bins_settings(&cases[4].n);
+    cases[5].rows = pw_campbell_settings(&cases[5].n);
+    cases[6].rows = pw_order_settings(&cases[6].n);
     PW_CHECK(cases[0].n == 6 && cases[1].n == 6 && cases[2].n == 7 && cases[3].n == 3 &&
-                 cases[4].n == 4,
+                 cases[4].n == 4 && cases[5].n == 6 && cases[6].n == 5,
              "row counts");
-    for (size_t k = 0; k < 5; k++) {
+    for (size_t k = 0; k < 7; k++) {
         test_defaults(&cases[k]);
         test_ranges(ctx, &cases[k]);
     }
@@ -309,6 +329,22 @@ int suite_settings(void)
     pw_ride_bins_config rb2 = {3.1 / 3.6, 123.4567 / 3.6, 3, 0.0717};
     test_yaml_round_trip(ctx, &cases[4], &rb2);
     test_yaml_round_trip(ctx, &cases[4], &rb);
+    pw_campbell_config cb2 = cb;
+    cb2.nperseg = 777;
+    cb2.noverlap = 123;
+    cb2.window = PW_WINDOW_BOXCAR;
+    cb2.speed_min_mps = 7.3 / 3.6;
+    cb2.speed_max_mps = 93.85 / 3.6;
+    cb2.speed_bin_mps = 2.385 / 3.6;
+    test_yaml_round_trip(ctx, &cases[5], &cb2);
+    test_yaml_round_trip(ctx, &cases[5], &cb);
+    pw_order_config oc2 = {0.7385, 131, 7, 12.34 / 3.6, PW_WINDOW_HAMMING};
+    test_yaml_round_trip(ctx, &cases[6], &oc2);
+    test_yaml_round_trip(ctx, &cases[6], &oc);
+    pw_context_clear(ctx);
+    PW_CHECK(pw_order_config_check(ctx, &oc) == PW_EINVAL &&
+                 strstr(pw_context_message(ctx), "wheel_diameter_m = auto: must be set"),
+             "the library needs a wheel diameter: %s", pw_context_message(ctx));
     test_messages(ctx);
     pw_context_destroy(ctx);
     return pw_check_summary("settings");
