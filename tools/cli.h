@@ -285,8 +285,10 @@ int cli_settings_group_given(const cli_settings *cs, const pw_setting *rows, siz
 void cli_settings_help(FILE *f, const cli_settings *cs);
 /* Every row of every group (--list-settings). */
 void cli_settings_list(FILE *f, const cli_settings *cs);
-/* The sidecar lines KEY: VALUE of rows over obj; -1 when they do not fit the line buffer. */
-int cli_settings_yaml(FILE *f, const pw_setting *rows, size_t n, const void *obj);
+/* The sidecar lines KEY: VALUE of rows over obj, each after indent; -1 when they do not fit
+ * the line buffer. */
+int cli_settings_yaml(FILE *f, const pw_setting *rows, size_t n, const void *obj,
+                      const char *indent);
 
 /* ---- Welch options (psd, peaks, analyze) --------------------------------------------- */
 
@@ -331,8 +333,8 @@ void cli_welch_init(cli_welch *w, cli_settings *cs);
 int cli_welch_finish(cli_welch *w, const cli_settings *cs);
 /* The library's PSD consumer settings for these options. */
 void cli_welch_consumer_config(const cli_welch *w, pw_psd_consumer_config *cfg);
-/* The settings lines of a settled configuration (pw_settings_format_yaml). */
-void cli_welch_yaml(FILE *f, const pw_psd_config *cfg);
+/* The settings lines of a settled configuration (pw_settings_format_yaml), after indent. */
+void cli_welch_yaml(FILE *f, const pw_psd_config *cfg, const char *indent);
 
 /* ---- Sperling options (ride, resonance, analyze) -------------------------------------- */
 

@@ -314,11 +314,11 @@ void cli_welch_consumer_config(const cli_welch *w, pw_psd_consumer_config *cfg)
     cfg->resolution_hz = CLI_DEFAULT_RESOLUTION_HZ;
 }
 
-void cli_welch_yaml(FILE *f, const pw_psd_config *cfg)
+void cli_welch_yaml(FILE *f, const pw_psd_config *cfg, const char *indent)
 {
     size_t n;
     const pw_setting *rows = pw_welch_settings(&n);
-    cli_settings_yaml(f, rows, n, cfg);
+    cli_settings_yaml(f, rows, n, cfg, indent);
 }
 
 /* ---- Sperling options ------------------------------------------------------------------ */

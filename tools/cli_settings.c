@@ -208,10 +208,11 @@ void cli_settings_list(FILE *f, const cli_settings *cs)
     }
 }
 
-int cli_settings_yaml(FILE *f, const pw_setting *rows, size_t n, const void *obj)
+int cli_settings_yaml(FILE *f, const pw_setting *rows, size_t n, const void *obj,
+                      const char *indent)
 {
     char buf[4096];
-    size_t len = pw_settings_format_yaml(rows, n, obj, "", buf, sizeof buf);
+    size_t len = pw_settings_format_yaml(rows, n, obj, indent, buf, sizeof buf);
     if (len >= sizeof buf) {
         return -1;
     }

@@ -440,9 +440,9 @@ int cmd_campbell(int argc, char **argv)
         used.noverlap = cc.noverlap == (size_t)-1 ? cc.nperseg / 2 : cc.noverlap;
         size_t n_rows;
         const pw_setting *rows = pw_campbell_settings(&n_rows);
-        cli_settings_yaml(f, rows, n_rows, &used);
+        cli_settings_yaml(f, rows, n_rows, &used, "");
         rows = pw_order_settings(&n_rows);
-        cli_settings_yaml(f, rows, n_rows, &oc);
+        cli_settings_yaml(f, rows, n_rows, &oc, "");
         fprintf(f,
                 "stft: {detrend: constant, scaling: \"density |X|^2/(fs sum w^2), one-sided\", "
                 "frequency_resolution_hz: %.10g}\n",

@@ -332,7 +332,7 @@ int cmd_comfort(int argc, char **argv)
         fprintf(y, "weightings: \"Wd (x, y), Wb (z); cascaded biquads, bilinear pre-warped\"\n");
         size_t n_rows;
         const pw_setting *rows = pw_comfort_settings(&n_rows);
-        cli_settings_yaml(y, rows, n_rows, &cfg);
+        cli_settings_yaml(y, rows, n_rows, &cfg, "");
         fprintf(y, "percentile_estimator: \"linear interpolation at rank p/100*(n-1)\"\n");
         fprintf(y, "fs_hz: %.10g\n", fs);
         fprintf(y, "positions:\n");

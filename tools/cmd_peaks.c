@@ -240,13 +240,10 @@ int cmd_peaks(int argc, char **argv)
                         pw_window_name(side->cfg.window), pw_average_name(side->cfg.average));
             }
             if (!is_table) {
-                fprintf(f,
-                        "welch: {fs_hz: %.17g, nperseg: %zu, nperseg_source: %s, noverlap: "
-                        "%zu, nfft: %zu, window: %s, detrend: %s, average: %s}\n",
-                        pw_psd_consumer_fs(ps), wcfg->nperseg,
-                        welch.nperseg_auto ? "automatic" : "option", wcfg->noverlap, wcfg->nfft,
-                        pw_window_name(wcfg->window), pw_detrend_name(wcfg->detrend),
-                        pw_average_name(wcfg->average));
+                /* The settled Welch settings, one line per row of the table. */
+                fprintf(f, "welch:\n  fs_hz: %.17g\n", pw_psd_consumer_fs(ps));
+                cli_welch_yaml(f, wcfg, "  ");
+                fprintf(f, "  nperseg_source: %s\n", welch.nperseg_auto ? "automatic" : "option");
             }
             cli_peaks_settings(f, &po, df, s.nbins ? s.freq[s.nbins - 1] : 0, tol_hz);
             cli_peaks_thresholds(f, &s);

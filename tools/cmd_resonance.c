@@ -409,7 +409,7 @@ int cmd_resonance(int argc, char **argv)
                 diameter_from_campaign ? "campaign" : "option");
         size_t n_rows;
         const pw_setting *rows = pw_ride_bins_settings(&n_rows);
-        cli_settings_yaml(y, rows, n_rows, &bcfg);
+        cli_settings_yaml(y, rows, n_rows, &bcfg, "");
         fprintf(y, "flag_rule: \"local maximum of the bin mean Wz among populated bins (ends "
                    "excluded), prominence >= min_prominence\"\n");
         fprintf(y, "order: \"power-weighted mean over windows of f_w*pi*D/V_w\"\n");

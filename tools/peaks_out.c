@@ -187,7 +187,7 @@ void cli_peaks_settings(FILE *f, const cli_peaks_opts *o, double df, double nyqu
     used.match_tolerance_hz = tol_hz;
     size_t n;
     const pw_setting *rows = pw_peak_search_settings(&n);
-    cli_settings_yaml(f, rows, n, &used);
+    cli_settings_yaml(f, rows, n, &used, "");
     if (o->prominence_auto) {
         fprintf(f, "prominence_threshold: \"max(floor, 2 sqrt(2 ln M) sigma_dB(K_eff)), M bins "
                    "searched, K_eff equivalent segments (docs/peaks.md); per spectrum in "

@@ -176,7 +176,7 @@ void cli_sperling_yaml(FILE *f, const pw_sperling_config *cfg)
     }
     size_t n;
     const pw_setting *rows = pw_sperling_settings(&n);
-    cli_settings_yaml(f, rows, n, &used);
+    cli_settings_yaml(f, rows, n, &used, "");
 }
 
 void cli_ride_settings(FILE *f, const cli_input *in, const pw_campaign *campaign,

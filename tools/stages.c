@@ -178,7 +178,7 @@ void cli_psd_settings(FILE *f, const cli_input *in, const pw_campaign *campaign,
     fprintf(f, "psd_unit: \"(m/s^2)^2/Hz\"\n");
     fprintf(f, "fs_hz: %.17g\n", fs);
     /* The settled Welch settings, one line per row of the table (pw_welch_settings). */
-    cli_welch_yaml(f, cfg);
+    cli_welch_yaml(f, cfg, "");
     fprintf(f, "nperseg_source: %s\n",
             nperseg_auto ? "\"automatic: smallest power of two with fs/nperseg <= 0.5 Hz\""
                          : "option");
