@@ -73,6 +73,8 @@ int cli_ride_plot(pw_context *ctx, const char *path, const pw_campaign *campaign
                   const pw_ride_row *rows, size_t n_rows, const pw_sperling_config *cfg);
 /* Windows per run slot (n_runs values) counted from the rows. */
 void cli_ride_windows(const pw_ride_row *rows, size_t n_rows, size_t n_runs, size_t *windows);
+/* The settings lines of a Sperling configuration (step_s as used: window_s for 0). */
+void cli_sperling_yaml(FILE *f, const pw_sperling_config *cfg);
 /* Settings block of a ride output; windows[] per run slot. */
 void cli_ride_settings(FILE *f, const cli_input *in, const pw_campaign *campaign,
                        const size_t *runs, size_t n_runs, const size_t *channels,
@@ -128,16 +130,36 @@ enum {
         "match-tolerance-rel", required_argument, NULL, CLI_OPT_TOL_REL                            \
     }
 
-/* Defaults of `polywear peaks`: the library's (pw_peak_search_config_init): fmin 0.5 Hz,
- * prominence max(6 dB, Welch noise prominence) when the segment count is known, else 6 dB
- * (docs/peaks.md), 40 peaks, tolerance 2 bins and 3 %. --prominence-db sets a fixed
- * threshold (prominence_auto 0). */
+/* The options of the peak-search table (pw_peak_search_settings); --prominence-db sets a
+ * fixed threshold (prominence_auto 0). The defaults are the library's
+ * (pw_peak_search_config_init): fmin 0.5 Hz, prominence max(6 dB, Welch noise prominence)
+ * when the segment count is known, else 6 dB (docs/peaks.md), 40 peaks, tolerance 2 bins and
+ * 3 %. */
+#define CLI_PEAKS_ALIASES                                                                          \
+    {CLI_OPT_FMIN, "--fmin", "HZ", "fmin_hz", NULL, NULL, NULL, NULL},                             \
+        {CLI_OPT_FMAX, "--fmax", "HZ", "fmax_hz", NULL, NULL, NULL, NULL},                         \
+        {CLI_OPT_PROMINENCE,                                                                       \
+         "--prominence-db",                                                                        \
+         "DB",                                                                                     \
+         "min_prominence_db",                                                                      \
+         NULL,                                                                                     \
+         "prominence_auto",                                                                        \
+         "0",                                                                                      \
+         NULL},                                                                                    \
+        {CLI_OPT_MAX_PEAKS, "--max-peaks", "N", "max_peaks_per_spectrum", NULL, NULL, NULL, NULL}, \
+        {CLI_OPT_TOL_HZ, "--match-tolerance-hz",                                                   \
+         "HZ",           "match_tolerance_hz",                                                     \
+         NULL,           NULL,                                                                     \
+         NULL,           NULL},                                                                    \
+    {                                                                                              \
+        CLI_OPT_TOL_REL, "--match-tolerance-rel", "REL", "match_tolerance_rel", NULL, NULL, NULL,  \
+            NULL                                                                                   \
+    }
 typedef pw_peak_search_config cli_peaks_opts;
-void cli_peaks_opts_init(cli_peaks_opts *o);
-/* 1 consumed, 0 not a peaks option, -1 usage error printed. */
-int cli_peaks_option(cli_peaks_opts *o, const char *cmd, int c, const char *arg);
-/* The band check after the loop: 0 or CLI_EX_USAGE (printed). */
-int cli_peaks_check(const cli_peaks_opts *o, const char *cmd);
+/* pw_peak_search_config_init and the table added to cs as group "Peak search". */
+void cli_peaks_opts_init(cli_peaks_opts *o, cli_settings *cs);
+/* The library's check after the option loop (fmax > fmin): 0 or CLI_EX_USAGE (printed). */
+int cli_peaks_finish(const cli_peaks_opts *o, const char *cmd);
 
 /* Append a spectrum (pxx is borrowed; the caller keeps it alive). 0 or CLI_EX_SOFTWARE. */
 int cli_spectra_add(cli_spectra *s, const char *run, const char *channel, double months,
@@ -207,9 +229,65 @@ typedef struct {
     pw_context *ctx;
 } cli_bin_sink;
 
+/* CSV run,channel,speed_kmh,... of the flagged resonance speeds (flag_run: each one's run
+ * slot; n_modes: modal frequencies given). 0 or an exit code (printed). */
+int cli_resonance_write_flagged(pw_context *ctx, const char *path, const pw_campaign *campaign,
+                                const size_t *runs, const size_t *channels,
+                                const pw_resonance *flagged, const size_t *flag_run,
+                                size_t n_flagged, size_t n_modes);
 int cli_resonance_plot(pw_context *ctx, const char *path, const pw_campaign *campaign,
                        const size_t *runs, size_t n_runs, const size_t *channels, size_t n_ch,
                        const cli_bin_sink *sinks, const pw_resonance *flagged,
                        const size_t *flag_run, size_t n_flagged, double diameter);
+
+/* ---- Comfort stage (comfort_out.c) ---------------------------------------------------- */
+
+/* One carbody position: its channels (1..3 axes) and their pw_comfort. */
+typedef struct {
+    const char *position;
+    size_t n;      /* channels in the group */
+    size_t sel[3]; /* indices into the selected channel list */
+    pw_comfort_axis axis[3];
+    pw_comfort *cm;
+    double *buf; /* PW_STREAM_DEFAULT_FRAMES x n */
+} cli_comfort_group;
+
+typedef struct {
+    size_t run, group;
+    pw_comfort_block b;
+} cli_comfort_block_row;
+
+typedef struct {
+    size_t run, group;
+    pw_comfort_zone z;
+} cli_comfort_zone_row;
+
+typedef struct {
+    cli_comfort_block_row *blocks;
+    size_t nb, capb;
+    cli_comfort_zone_row *zones;
+    size_t nz, capz;
+    size_t run, group;
+} cli_comfort_sink;
+
+typedef struct {
+    cli_comfort_sink *s;
+    size_t group;
+} cli_comfort_user;
+
+/* All position groups of a run as one stream consumer: each group gathers its axes. */
+typedef struct {
+    const pw_comfort_config *cfg;
+    cli_comfort_group *groups;
+    cli_comfort_user *gusers;
+    size_t n_groups;
+    cli_comfort_sink *s;
+} cli_comfort_stage;
+
+/* The consumer of a cli_comfort_stage (user pointer): creates each group's pw_comfort at a
+ * run's begin (the run's fs), pushes its axes, finishes and destroys it at the end. */
+extern const pw_stream_consumer cli_comfort_consumer;
+/* A free-text CSV cell in double quotes (quotes doubled). */
+void cli_csv_quoted(FILE *f, const char *s);
 
 #endif
