@@ -442,9 +442,6 @@ void cli_sim_help(FILE *f, const cli_sim_alias *aliases, size_t n);
 void cli_help_line(FILE *f, const char *lead, const char *text);
 /* Every setting of every part (--list-settings). */
 void cli_sim_list_settings(FILE *f);
-/* The sidecar lines "KEY: VALUE" of every part (the speed part only with with_speed); -1 when a
- * part does not fit the line buffer. */
-int cli_sim_sidecar(FILE *f, const pw_sim_config *cfg, int with_speed);
 /* Options that set several keys (option without its leading "--"): fastsim-grid and
  * output-fastsim-grid NXxNY (grid and bound), track-irregularity none|low|high|AV (track.av,
  * track.aa), track-wavelengths MIN:MAX (track.lambda_min_m, _max_m). 0 or a printed usage

@@ -186,26 +186,6 @@ void cli_sim_list_settings(FILE *f)
     }
 }
 
-int cli_sim_sidecar(FILE *f, const pw_sim_config *cfg, int with_speed)
-{
-    char buf[8192];
-    for (size_t p = 0; p < pw_sim_settings_part_count(); p++) {
-        const pw_setting *rows;
-        size_t n;
-        const char *name = pw_sim_settings_part(p, &rows, &n);
-        if (!with_speed && strcmp(name, "speed") == 0) {
-            continue;
-        }
-        size_t len =
-            pw_settings_format_yaml(rows, n, pw_sim_config_part_const(cfg, p), "", buf, sizeof buf);
-        if (len >= sizeof buf) {
-            return -1;
-        }
-        fputs(buf, f);
-    }
-    return 0;
-}
-
 /* ---- Options that set several keys at once --------------------------------------------- */
 
 /* --fastsim-grid / --output-fastsim-grid NXxNY: the grid and its bound (the option stands

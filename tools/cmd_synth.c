@@ -251,8 +251,9 @@ int cmd_synth(int argc, char **argv)
      * and the track seed of each run are listed under runs. */
     fprintf(cli_sidecar_file(sc),
             "# simulation settings of every run (speed and track_seed: per run)\n");
-    if (rc == 0 && cli_sim_sidecar(cli_sidecar_file(sc), pw_synth_sim_config(sy), 0) != 0) {
-        rc = CLI_EX_SOFTWARE;
+    if (rc == 0 &&
+        pw_sim_config_write_yaml(ctx, pw_synth_sim_config(sy), 0, cli_sidecar_file(sc)) != PW_OK) {
+        rc = cli_report(ctx);
     }
     {
         int sr = cli_sidecar_close(ctx, sc);

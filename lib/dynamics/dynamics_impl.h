@@ -53,9 +53,4 @@ pw_status pw_track_create_(pw_context *ctx, const pw_sim_track_config *cfg, pw_t
 void pw_track_at_(const pw_track_ *track, double pos, pw_track_point_ *p);
 void pw_track_destroy_(pw_context *ctx, pw_track_ *track);
 
-/* "KEY: VALUE" lines of every table row of every part of cfg (the speed part only with
- * with_speed) to f: the settings sidecars of simulate and sweep (sim.c). */
-pw_status pw_sim_config_write_yaml_(pw_context *ctx, const pw_sim_config *cfg, int with_speed,
-                                    FILE *f);
-
 #endif

@@ -1522,8 +1522,8 @@ void pw_sim_get_stats(const pw_sim *s, pw_sim_stats *out)
 
 /* The table rows of every part (the speed part only with with_speed), one "KEY: VALUE" line
  * each; shared with the speed sweep's settings. */
-pw_status pw_sim_config_write_yaml_(pw_context *ctx, const pw_sim_config *cfg, int with_speed,
-                                    FILE *f)
+pw_status pw_sim_config_write_yaml(pw_context *ctx, const pw_sim_config *cfg, int with_speed,
+                                   FILE *f)
 {
     char buf[8192];
     for (size_t p = 0; p < pw_sim_settings_part_count(); p++) {
@@ -1554,7 +1554,7 @@ pw_status pw_sim_write_settings(pw_context *ctx, const pw_sim *sim, FILE *f)
     if (!sim || !f) {
         return PW_FAIL(ctx, PW_EINVAL, "NULL simulation or file");
     }
-    pw_status st = pw_sim_config_write_yaml_(ctx, &sim->cfg, 1, f);
+    pw_status st = pw_sim_config_write_yaml(ctx, &sim->cfg, 1, f);
     if (st != PW_OK) {
         return st;
     }

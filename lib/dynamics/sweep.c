@@ -668,7 +668,7 @@ pw_status pw_sweep_write_settings(pw_context *ctx, const pw_sweep *sw, const pw_
     fprintf(f, "profile_grid_points: %zu\nprofile_interpolation: periodic cubic spline\n",
             cfg->profile_points);
     /* Every simulation setting but the speed (the sweep's list). */
-    pw_status st = pw_sim_config_write_yaml_(ctx, sc, 0, f);
+    pw_status st = pw_sim_config_write_yaml(ctx, sc, 0, f);
     if (st != PW_OK) {
         return st;
     }

@@ -320,6 +320,12 @@ pw_status pw_sim_config_check(pw_context *ctx, const pw_sim_config *cfg);
 size_t pw_sim_config_format_yaml(const pw_sim_config *cfg, const char *indent, char *buf,
                                  size_t size);
 
+/* The same lines written to f, the speed part only when with_speed is 1 (a campaign's runs
+ * carry their own speed): the settings lines of the simulate, sweep and synth sidecars.
+ * PW_EINTERNAL if a part's lines exceed 8 KiB; the stream's errors are the caller's to check. */
+pw_status pw_sim_config_write_yaml(pw_context *ctx, const pw_sim_config *cfg, int with_speed,
+                                   FILE *f);
+
 /* The wear preset: the accuracy the wear loop needs at about 1.9 times the speed of the
  * defaults (docs/dynamics.md "Performance", wear preset). Sets, on a config already
  * initialised: rtol 1e-5, atol 1e-9 with atol_omega_ref 2 pi 250 rad/s (velocities
