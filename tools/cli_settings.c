@@ -162,7 +162,7 @@ void cli_settings_help(FILE *f, const cli_settings *cs)
         if (!row) {
             continue;
         }
-        char lead[96], help[512], text[1024];
+        char lead[96], help[512], text[2048];
         snprintf(lead, sizeof lead, "  %s %s", a->option, a->arg);
         row_help(row, a->default_text, help, sizeof help);
         if (a->key2) {
