@@ -16,16 +16,10 @@ int cli_campbell_write_map(pw_context *ctx, const char *path, const cli_campbell
     if (cli_output_open(ctx, path, &out) != PW_OK) {
         return cli_report(ctx);
     }
-    FILE *f = pw_output_file(out);
-    fprintf(f, "speed_mps,speed_kmh,frequency_hz,level_db,segments\n");
-    for (size_t b = r->b0; b < r->b1; b++) {
-        if (r->count[b] == 0) {
-            continue;
-        }
-        for (size_t k = 0; k < r->kmax; k++) {
-            fprintf(f, "%.10g,%.10g,%.10g,%.10g,%zu\n", r->speed[b], r->speed[b] * 3.6, r->freq[k],
-                    r->level[b * r->nb + k], r->count[b]);
-        }
+    if (pw_campbell_table_write(ctx, pw_output_file(out), r->cb, r->speed, r->freq, r->level,
+                                r->count, r->fmax_hz) != PW_OK) {
+        pw_output_abort(out);
+        return cli_report(ctx);
     }
     return pw_output_commit(ctx, out) == PW_OK ? 0 : cli_report(ctx);
 }
@@ -36,10 +30,10 @@ int cli_campbell_write_orders(pw_context *ctx, const char *path, const cli_campb
     if (cli_output_open(ctx, path, &out) != PW_OK) {
         return cli_report(ctx);
     }
-    FILE *f = pw_output_file(out);
-    fprintf(f, "order,psd_per_order\n");
-    for (size_t k = 0; k < r->ob; k++) {
-        fprintf(f, "%.10g,%.10g\n", r->order[k], r->opsd[k]);
+    if (pw_order_spectrum_table_write(ctx, pw_output_file(out), r->order, r->opsd, r->ob) !=
+        PW_OK) {
+        pw_output_abort(out);
+        return cli_report(ctx);
     }
     return pw_output_commit(ctx, out) == PW_OK ? 0 : cli_report(ctx);
 }

@@ -375,6 +375,8 @@ int cmd_campbell(int argc, char **argv)
             r.b1 = b + 1;
         }
     }
+    r.cb = cb;
+    r.fmax_hz = fmax;
     r.kmax = r.nb;
     if (!isnan(fmax)) {
         while (r.kmax > 2 && r.freq[r.kmax - 1] > fmax) {

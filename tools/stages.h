@@ -205,8 +205,10 @@ typedef struct {
     size_t ns, nb;
     double *speed, *freq, *level;
     size_t *count;
-    size_t b0, b1; /* populated speed bins [b0, b1) */
-    size_t kmax;   /* frequency bins [0, kmax) */
+    size_t b0, b1;         /* populated speed bins [b0, b1) */
+    size_t kmax;           /* frequency bins [0, kmax) */
+    const pw_campbell *cb; /* the map's object (table writer) */
+    double fmax_hz;        /* [Hz] the frequency cut asked for, NaN: none */
     double *order, *opsd;
     size_t ob;
     int have_orders;

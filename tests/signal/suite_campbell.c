@@ -232,6 +232,49 @@ static void test_constant_speed_equals_welch(void)
     }
     PW_CHECK(worst < 1e-9, "map row = Welch PSD in dB, max diff %.3g dB", worst);
     fprintf(stderr, "campbell: constant-speed map row vs pw_welch: max |diff| %.2g dB\n", worst);
+
+    /* The table writer: one populated speed bin, bins up to fmax = 100 Hz (f_k = k fs/512, so
+     * k <= 51: 52 rows), each row the map's values printed %.10g. */
+    double *sp = malloc(ns * sizeof *sp), *fq = malloc(nb * sizeof *fq);
+    PW_CHECK(pw_campbell_map(c, sp, fq, map, cnt) == PW_OK, "map with axes");
+    FILE *tf = tmpfile();
+    PW_CHECK(tf && pw_campbell_table_write(ctx, tf, c, sp, fq, map, cnt, 100.0) == PW_OK,
+             "map table written");
+    if (tf) {
+        rewind(tf);
+        char line[256], want[256];
+        size_t rows = 0;
+        int header = fgets(line, sizeof line, tf) &&
+                     strcmp(line, "speed_mps,speed_kmh,frequency_hz,level_db,segments\n") == 0;
+        PW_CHECK(header, "map table header");
+        int same = 1;
+        while (fgets(line, sizeof line, tf)) {
+            snprintf(want, sizeof want, "%.10g,%.10g,%.10g,%.10g,%zu\n", sp[bin], sp[bin] * 3.6,
+                     fq[rows], map[bin * nb + rows], cnt[bin]);
+            same &= strcmp(line, want) == 0;
+            rows++;
+        }
+        PW_CHECK(rows == 52 && same, "map table: %zu rows (52), rows as the map: %d", rows, same);
+        fclose(tf);
+    }
+    tf = tmpfile();
+    double ord[2] = {7.5, 8.0}, opsd[2] = {1.25e-3, 2.385};
+    PW_CHECK(tf && pw_order_spectrum_table_write(ctx, tf, ord, opsd, 2) == PW_OK,
+             "order table written");
+    if (tf) {
+        rewind(tf);
+        char text[128] = "";
+        size_t got_n = fread(text, 1, sizeof text - 1, tf);
+        text[got_n] = '\0';
+        PW_CHECK(strcmp(text, "order,psd_per_order\n7.5,0.00125\n8,2.385\n") == 0,
+                 "order table text '%s'", text);
+        fclose(tf);
+    }
+    PW_CHECK(pw_campbell_table_write(ctx, stdout, c, NULL, fq, map, cnt, NAN) == PW_EINVAL,
+             "NULL speeds refused");
+    pw_context_clear(ctx);
+    free(sp);
+    free(fq);
     pw_campbell_destroy(c);
     pw_context_destroy(ctx);
     free(x);

@@ -724,6 +724,14 @@ size_t pw_campbell_segments(const pw_campbell *c);   /* segments mapped so far *
 pw_status pw_campbell_map(const pw_campbell *c, double *speed_mps, double *freq_hz,
                           double *level_db, size_t *counts);
 void pw_campbell_destroy(pw_campbell *c);
+/* The map as the CSV table of `polywear campbell -o` (docs/campbell.md): header
+ * speed_mps,speed_kmh,frequency_hz,level_db,segments, then for every speed bin with
+ * segments (counts[b] > 0) one row per frequency bin up to fmax_hz [Hz] (NaN: all bins; at
+ * least two bins are kept), numbers %.10g. The arrays are those of pw_campbell_map (all
+ * required). PW_EINVAL for a NULL argument, PW_EIO when the stream reports an error. */
+pw_status pw_campbell_table_write(pw_context *ctx, FILE *f, const pw_campbell *c,
+                                  const double *speed_mps, const double *freq_hz,
+                                  const double *level_db, const size_t *counts, double fmax_hz);
 
 /* Frequency [Hz] of wheel order n at speed v [m/s] on a wheel of diameter d [m]:
  * n·v / (π·d). */
@@ -765,6 +773,11 @@ double pw_order_spectrum_revolutions(const pw_order_spectrum *o);
  * amplitude A locked to order n integrates to A^2/2 around n. PW_EDATA if no segment. */
 pw_status pw_order_spectrum_result(const pw_order_spectrum *o, double *order, double *psd);
 void pw_order_spectrum_destroy(pw_order_spectrum *o);
+/* The order spectrum as the CSV table of `polywear campbell --order-spectrum`: header
+ * order,psd_per_order, one row per bin of pw_order_spectrum_result (n values each), numbers
+ * %.10g. PW_EINVAL for a NULL argument, PW_EIO when the stream reports an error. */
+pw_status pw_order_spectrum_table_write(pw_context *ctx, FILE *f, const double *order,
+                                        const double *psd, size_t n);
 
 /* ==== Wheel roughness spectra ============================================================ */
 /* Per-order amplitude of a wheel circumferential profile r(θ) (radius deviation, 2π-periodic):
