@@ -69,6 +69,18 @@ static const pw_setting welch_[] = {
             "average of the segment periodograms (median: bias-corrected, robust to transients)"),
 };
 
+/* Segment overlap of a Welch-type configuration: noverlap ((size_t)-1 = auto, nperseg/2)
+ * must be less than nperseg. */
+static pw_status check_overlap(pw_context *ctx, size_t nperseg, size_t noverlap_set)
+{
+    size_t noverlap = noverlap_set == (size_t)-1 ? nperseg / 2 : noverlap_set;
+    if (noverlap >= nperseg) {
+        return PW_FAIL(ctx, PW_EINVAL, "noverlap = %zu must be less than nperseg = %zu", noverlap,
+                       nperseg);
+    }
+    return PW_OK;
+}
+
 const pw_setting *pw_welch_settings(size_t *n)
 {
     *n = NROWS_(welch_);
@@ -81,10 +93,8 @@ pw_status pw_psd_config_check(pw_context *ctx, const pw_psd_config *cfg)
     if (st != PW_OK) {
         return st;
     }
-    size_t noverlap = cfg->noverlap == (size_t)-1 ? cfg->nperseg / 2 : cfg->noverlap;
-    if (noverlap >= cfg->nperseg) {
-        return PW_FAIL(ctx, PW_EINVAL, "noverlap = %zu must be less than nperseg = %zu", noverlap,
-                       cfg->nperseg);
+    if (check_overlap(ctx, cfg->nperseg, cfg->noverlap) != PW_OK) {
+        return PW_EINVAL;
     }
     if (cfg->nfft != 0 && cfg->nfft < cfg->nperseg) {
         return PW_FAIL(ctx, PW_EINVAL, "nfft = %zu must be >= nperseg = %zu", cfg->nfft,
@@ -272,10 +282,8 @@ pw_status pw_campbell_config_check(pw_context *ctx, const pw_campbell_config *cf
     if (st != PW_OK) {
         return st;
     }
-    size_t noverlap = cfg->noverlap == (size_t)-1 ? cfg->nperseg / 2 : cfg->noverlap;
-    if (noverlap >= cfg->nperseg) {
-        return PW_FAIL(ctx, PW_EINVAL, "noverlap = %zu must be less than nperseg = %zu", noverlap,
-                       cfg->nperseg);
+    if (check_overlap(ctx, cfg->nperseg, cfg->noverlap) != PW_OK) {
+        return PW_EINVAL;
     }
     if (!(cfg->speed_max_mps > cfg->speed_min_mps) ||
         (cfg->speed_max_mps - cfg->speed_min_mps) / cfg->speed_bin_mps > 1e5) {

@@ -144,3 +144,21 @@ double pw_test_contact_stiffness(pw_context *ctx, const pw_model *m, size_t w)
 {
     return wheel_static(ctx, m, w, 1);
 }
+
+size_t pw_test_setting_size(pw_setting_type t)
+{
+    switch (t) {
+    case PW_SETTING_DOUBLE:
+        return sizeof(double);
+    case PW_SETTING_SIZE:
+        return sizeof(size_t);
+    case PW_SETTING_LONG:
+        return sizeof(long);
+    case PW_SETTING_U64:
+        return sizeof(unsigned long long);
+    case PW_SETTING_FLAGS:
+        return sizeof(unsigned);
+    default:
+        return sizeof(int);
+    }
+}

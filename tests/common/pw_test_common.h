@@ -59,4 +59,9 @@ pw_model *pw_test_load_model(pw_context *ctx, const char *path);
 double pw_test_wheel_load(pw_context *ctx, const pw_model *m, size_t w);
 double pw_test_contact_stiffness(pw_context *ctx, const pw_model *m, size_t w);
 
+/* ---- settings tables ---------------------------------------------------------------------- */
+
+/* Bytes of the struct field a settings row of type t stores. */
+size_t pw_test_setting_size(pw_setting_type t);
+
 #endif

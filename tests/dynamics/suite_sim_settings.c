@@ -6,30 +6,13 @@
  * a misspelt one), and the YAML lines read back to the same configuration.
  */
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include "polywear/dynamics.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-static size_t field_size(pw_setting_type t)
-{
-    switch (t) {
-    case PW_SETTING_DOUBLE:
-        return sizeof(double);
-    case PW_SETTING_SIZE:
-        return sizeof(size_t);
-    case PW_SETTING_LONG:
-        return sizeof(long);
-    case PW_SETTING_U64:
-        return sizeof(unsigned long long);
-    case PW_SETTING_FLAGS:
-        return sizeof(unsigned);
-    default:
-        return sizeof(int);
-    }
-}
 
 static void test_defaults(void)
 {
@@ -49,7 +32,7 @@ static void test_defaults(void)
             size_t len = strlen(name);
             PW_CHECK(strncmp(t[i].key, name, len) == 0 && t[i].key[len] == '.', "key %s in %s",
                      t[i].key, name);
-            PW_CHECK(memcmp(a + t[i].offset, b + t[i].offset, field_size(t[i].type)) == 0,
+            PW_CHECK(memcmp(a + t[i].offset, b + t[i].offset, pw_test_setting_size(t[i].type)) == 0,
                      "default of %s = pw_sim_config_init", t[i].key);
             PW_CHECK(t[i].help && t[i].help[0], "help of %s", t[i].key);
             rows++;

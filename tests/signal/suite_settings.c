@@ -6,6 +6,7 @@
  * functions refuse it the same way, and the YAML lines read back bit for bit.
  */
 #include "pw_check.h"
+#include "pw_test_common.h"
 
 #include "polywear/signal.h"
 
@@ -55,24 +56,6 @@ typedef struct {
     const void *valid; /* a configuration that passes the check (NULL: init does) */
 } table_case;
 
-static size_t field_size(pw_setting_type t)
-{
-    switch (t) {
-    case PW_SETTING_DOUBLE:
-        return sizeof(double);
-    case PW_SETTING_SIZE:
-        return sizeof(size_t);
-    case PW_SETTING_LONG:
-        return sizeof(long);
-    case PW_SETTING_U64:
-        return sizeof(unsigned long long);
-    case PW_SETTING_FLAGS:
-        return sizeof(unsigned);
-    default:
-        return sizeof(int);
-    }
-}
-
 static void test_defaults(const table_case *t)
 {
     unsigned char filled[512];
@@ -81,14 +64,14 @@ static void test_defaults(const table_case *t)
     /* Every field a row describes is overwritten first, so that only the row's default can
      * make it equal to config_init. */
     for (size_t i = 0; i < t->n; i++) {
-        memset(filled + t->rows[i].offset, 0xA5, field_size(t->rows[i].type));
+        memset(filled + t->rows[i].offset, 0xA5, pw_test_setting_size(t->rows[i].type));
     }
     pw_settings_defaults(t->rows, t->n, filled);
     for (size_t i = 0; i < t->n; i++) {
         const pw_setting *s = &t->rows[i];
-        PW_CHECK(
-            memcmp((const char *)t->init + s->offset, filled + s->offset, field_size(s->type)) == 0,
-            "%s: default of %s = config_init", t->name, s->key);
+        PW_CHECK(memcmp((const char *)t->init + s->offset, filled + s->offset,
+                        pw_test_setting_size(s->type)) == 0,
+                 "%s: default of %s = config_init", t->name, s->key);
         PW_CHECK(s->help && s->help[0] && !strchr(s->key, ' '), "%s: key and help of %s", t->name,
                  s->key);
     }
@@ -192,7 +175,8 @@ static void test_yaml_round_trip(pw_context *ctx, const table_case *t, const voi
     PW_CHECK(lines == t->n, "%s: %zu lines for %zu rows", t->name, lines, t->n);
     for (size_t i = 0; i < t->n; i++) {
         const pw_setting *s = &t->rows[i];
-        PW_CHECK(memcmp((const char *)odd + s->offset, back + s->offset, field_size(s->type)) == 0,
+        PW_CHECK(memcmp((const char *)odd + s->offset, back + s->offset,
+                        pw_test_setting_size(s->type)) == 0,
                  "%s: %s bit for bit", t->name, s->key);
     }
 }
